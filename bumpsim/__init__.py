@@ -1,0 +1,52 @@
+"""bumpsim: a disc (or clump) travelling over a row of fixed discs.
+
+DEM (Hertz/linear spring + PFC dashpot) and exact rigid-body models of
+Wang et al., *Modelling particle kinetic behaviour considering asperity contact*,
+Granular Matter 21(2), 2019.
+
+Typical use::
+
+    import bumpsim
+    scene = bumpsim.load_scene({"contact": {"damping": 0.9}})
+    ds = bumpsim.run(scene)          # xarray.Dataset, SPEC §8.2 names
+    bumpsim.write_netcdf(ds, "out.nc")
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+from pathlib import Path
+
+__version__ = "0.1.0"
+
+
+def _set_numba_cache_dir() -> None:
+    """Key numba's on-disk cache on a hash of every kernel source file.
+
+    numba's ``cache=True`` does not notice when a jitted callee in *another* module changes
+    (STACK.md); hashing all kernel sources into the cache directory name makes any edit start a
+    fresh cache. A user-set ``NUMBA_CACHE_DIR`` is respected (and then this guard is off).
+    Must run before numba is imported.
+    """
+    if "NUMBA_CACHE_DIR" in os.environ:
+        return
+    here = Path(__file__).parent
+    digest = hashlib.sha256()
+    for src in sorted(here.glob("*.py")):
+        digest.update(src.name.encode())
+        digest.update(src.read_bytes())
+    base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "bumpsim" / "numba"
+    os.environ["NUMBA_CACHE_DIR"] = str(base / digest.hexdigest()[:16])
+
+
+_set_numba_cache_dir()
+
+from .scene import Scene, SceneError, load_scene  # noqa: E402
+from .api import run, simulate  # noqa: E402
+from .result import to_dataset, write_netcdf  # noqa: E402
+from .contact import restitution, damping_for_restitution  # noqa: E402
+
+__all__ = [
+    "Scene", "SceneError", "load_scene", "run", "simulate", "to_dataset", "write_netcdf",
+    "restitution", "damping_for_restitution", "__version__",
+]

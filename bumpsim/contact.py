@@ -1,0 +1,186 @@
+"""Stateless normal contact laws (paper §2.2, SPEC §2) and the restitution they produce.
+
+The force law is composed of small sub-models, each a pure function of the contact state, so the
+DEM time loop, the restitution helper and the tests all evaluate the same expression:
+
+- elastic spring: Hertz ``F_e = K δ^{3/2}`` with ``K = (4/3) E* √R*`` (PFC2D's Hertz model, with
+  ``E* = G/(1-ν)`` for identical materials), or linear ``F_e = k_n δ``;
+- dashpot (paper eq. 2 with the printed ``δ̇²`` read as ``δ̇``): ``F_d = 2 β √(m_c k) δ̇`` where
+  ``k`` is the tangent stiffness ``dF_e/dδ`` (PFC) or the secant ``F_e/δ``;
+- ``m_c`` the reduced mass of eq. 3 (``damping_mass: reduced``, base disc taken with its nominal
+  mass) or the body's mass (``damping_mass: body``).
+
+Law and mode codes are small ints so numba kernels can branch on them.
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+LAW_HERTZ = 0
+LAW_LINEAR = 1
+DASHPOT_FULL = 0
+DASHPOT_NO_TENSION = 1
+STIFFNESS_TANGENT = 0
+STIFFNESS_SECANT = 1
+
+LAW_CODES = {"hertz": LAW_HERTZ, "linear": LAW_LINEAR}
+DASHPOT_CODES = {"full": DASHPOT_FULL, "no_tension": DASHPOT_NO_TENSION}
+STIFFNESS_CODES = {"tangent": STIFFNESS_TANGENT, "secant": STIFFNESS_SECANT}
+
+
+def hertz_coefficient(shear_modulus: float, poisson: float, r1: float, r2: float) -> float:
+    """Hertz coefficient ``K`` (N/m^1.5) of ``F_e = K δ^{3/2}`` for two discs of one material.
+
+    ``K = (4/3) E* √R*``, ``E* = G/(1-ν)``, ``R* = r1 r2/(r1 + r2)``; identical to PFC2D's
+    ``h_n = 2G√(2R̄)/(3(1-ν))`` with ``R̄ = 2 r1 r2/(r1 + r2)`` (SPEC §2). Works elementwise on
+    arrays.
+    """
+    e_star = shear_modulus / (1.0 - poisson)
+    r_star = r1 * r2 / (r1 + r2)
+    return 4.0 / 3.0 * e_star * np.sqrt(r_star)
+
+
+@numba.njit(cache=True, inline="always")
+def elastic_force(law, stiffness, overlap):
+    """Elastic normal force ``F_e`` (N) for ``overlap`` δ > 0 (m).
+
+    ``stiffness`` is ``K`` (Hertz, N/m^1.5) or ``k_n`` (linear, N/m).
+    """
+    if law == LAW_HERTZ:
+        return stiffness * overlap * math.sqrt(overlap)
+    return stiffness * overlap
+
+
+@numba.njit(cache=True, inline="always")
+def dashpot_stiffness(law, stiffness_mode, stiffness, overlap):
+    """Stiffness entering the dashpot (N/m): tangent ``dF_e/dδ`` or secant ``F_e/δ``."""
+    if law == LAW_HERTZ:
+        if stiffness_mode == STIFFNESS_TANGENT:
+            return 1.5 * stiffness * math.sqrt(overlap)
+        return stiffness * math.sqrt(overlap)
+    return stiffness
+
+
+@numba.njit(cache=True, inline="always")
+def strain_energy(law, stiffness, overlap):
+    """Elastic strain energy ``E_s`` (J) stored at ``overlap`` δ (m): ``(2/5) K δ^{5/2}`` or
+    ``½ k_n δ²``."""
+    if law == LAW_HERTZ:
+        return 0.4 * stiffness * overlap * overlap * math.sqrt(overlap)
+    return 0.5 * stiffness * overlap * overlap
+
+
+@numba.njit(cache=True, inline="always")
+def dashpot_coefficient(law, stiffness_mode, stiffness, overlap, damping_factor):
+    """Viscous coefficient ``c`` (N s/m) of ``F_d = c δ̇``: ``c = 2 β √(m_c k)`` (paper eq. 2).
+
+    ``damping_factor`` is the precomputed ``2 β √m_c`` (kg^½).
+    """
+    return damping_factor * math.sqrt(dashpot_stiffness(law, stiffness_mode, stiffness, overlap))
+
+
+# --------------------------------------------------------------------------------------------
+# Restitution of one head-on impact (SPEC §2): integrate the dimensionless impact accurately.
+# --------------------------------------------------------------------------------------------
+
+def _impact_rhs_factory(law: int, stiffness_mode: int, beta: float):
+    # Dimensionless form: Hertz with s = (m v²/K)^{2/5}, T = s/v:  X'' = -X^{3/2} - 2β√(a X^{1/2}) X'
+    # (a = 1.5 tangent, 1 secant); linear with T = √(m/k):  X'' = -X - 2β X'.
+    if law == LAW_HERTZ:
+        a = 1.5 if stiffness_mode == STIFFNESS_TANGENT else 1.0
+
+        def rhs(_t, z):
+            x = max(z[0], 0.0)
+            return [z[1], -x ** 1.5 - 2.0 * beta * math.sqrt(a * math.sqrt(x)) * z[1]]
+
+        def total_force(z):
+            x = max(z[0], 0.0)
+            return x ** 1.5 + 2.0 * beta * math.sqrt(a * math.sqrt(x)) * z[1]
+    else:
+        def rhs(_t, z):
+            return [z[1], -z[0] - 2.0 * beta * z[1]]
+
+        def total_force(z):
+            return z[0] + 2.0 * beta * z[1]
+    return rhs, total_force
+
+
+def restitution(damping: float, law: str = "hertz", dashpot: str = "full",
+                dashpot_stiffness_mode: str = "tangent", mass_ratio: float = 1.0) -> float:
+    """Coefficient of restitution ``e = -v_out/v_in`` of one head-on impact (SPEC §2).
+
+    A body of mass ``m`` hits a fixed disc; the dashpot uses ``m_c = mass_ratio · m``, so it acts
+    on the body like a damping ratio ``β √mass_ratio`` (``mass_ratio = m_c/m``: 1 for
+    ``damping_mass: body``, ``m_j/(m + m_j)`` for ``reduced``). The impact is integrated in
+    dimensionless form with an 8th-order adaptive scheme (rtol 1e-12), so ``e`` depends on the
+    law, the modes and ``β √mass_ratio`` only — not on speed, radii or modulus (for Hertz this
+    holds because the dashpot scales as ``δ^{1/4}``).
+
+    Closed forms recovered (tests): linear + full: ``exp(-βπ/√(1-β²))``; Hertz + tangent + full:
+    ``exp(-π√1.2 β/√(1-1.2β²))`` (0 for β ≥ √(5/6)). ``no_tension`` has no closed form.
+
+    Returns 0 when the body never leaves the contact (overdamped).
+    """
+    from scipy.integrate import solve_ivp
+
+    if not (0.0 <= damping < 1.0):
+        raise ValueError(f"damping = {damping!r}: must lie in [0, 1)")
+    if not (0.0 < mass_ratio <= 1.0):
+        raise ValueError(f"mass_ratio = {mass_ratio!r}: must lie in (0, 1]")
+    beta = damping * math.sqrt(mass_ratio)
+    law_c = LAW_CODES[law]
+    mode_c = STIFFNESS_CODES[dashpot_stiffness_mode]
+    no_tension = DASHPOT_CODES[dashpot] == DASHPOT_NO_TENSION
+    if beta == 0.0:
+        return 1.0
+    rhs, total_force = _impact_rhs_factory(law_c, mode_c, beta)
+
+    def separated(_t, z):  # overlap back to zero
+        return z[0]
+    separated.terminal = True
+    separated.direction = -1
+
+    def force_zero(_t, z):  # total force crosses zero while the overlap shrinks
+        return total_force(z) if z[1] < 0 else 1.0
+    force_zero.terminal = True
+    force_zero.direction = -1
+
+    events = [separated, force_zero] if no_tension else [separated]
+    # start slightly inside the contact with the series solution X ≈ τ, X' ≈ 1
+    t0 = 1e-9
+    sol = solve_ivp(rhs, (t0, 200.0), [t0, 1.0], method="DOP853", rtol=1e-12, atol=1e-15,
+                    events=events)
+    for ev_y in sol.y_events:
+        if len(ev_y):
+            return float(max(0.0, -ev_y[0][1]))
+    # never separated within 200 dimensionless times: the overdamped creep back to δ = 0
+    return 0.0
+
+
+def damping_for_restitution(e: float, law: str = "hertz", dashpot: str = "full",
+                            dashpot_stiffness_mode: str = "tangent",
+                            mass_ratio: float = 1.0) -> float:
+    """Inverse of :func:`restitution`: the damping ratio β that gives restitution ``e``."""
+    from scipy.optimize import brentq
+
+    if not (0.0 < e <= 1.0):
+        raise ValueError(f"restitution = {e!r}: must lie in (0, 1]")
+    if e == 1.0:
+        return 0.0
+
+    def f(b):
+        return restitution(b, law, dashpot, dashpot_stiffness_mode, mass_ratio) - e
+
+    hi = 1.0 - 1e-9
+    if f(hi) > 0:
+        raise ValueError(f"restitution = {e!r} is below what β < 1 reaches for this law/mode")
+    return float(brentq(f, 0.0, hi, xtol=1e-13, rtol=1e-13))
+
+
+def kawaguchi_restitution(damping: float) -> float:
+    """The restitution the paper's analytical model uses (eq. 21, sign typo fixed, SPEC §3):
+    ``e = exp(-βπ/√(1-β²))``."""
+    return math.exp(-damping * math.pi / math.sqrt(1.0 - damping * damping))

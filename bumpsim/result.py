@@ -1,0 +1,151 @@
+"""Trajectory -> xarray.Dataset (SPEC §8.2) and atomic NetCDF writing.
+
+Variable names are a contract other tools rely on; every variable carries ``units`` and
+``long_name`` (CF conventions), and the dataset carries the resolved scene and the software
+versions.
+"""
+from __future__ import annotations
+
+import os
+import platform
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from .scene import Scene
+from .trajectory import Trajectory
+
+#: name -> (units, long_name) of every variable bumpsim writes
+VARIABLES = {
+    "t": ("s", "simulation time"),
+    "x": ("m", "x of the moving body's centre of mass"),
+    "y": ("m", "y of the moving body's centre of mass"),
+    "vx": ("m s-1", "horizontal velocity v_x"),
+    "vy": ("m s-1", "vertical velocity v_y"),
+    "omega": ("rad s-1", "angular velocity (anticlockwise positive)"),
+    "theta": ("rad", "rotation angle (anticlockwise positive)"),
+    "E_k": ("J", "kinetic energy (translational + rotational)"),
+    "E_s": ("J", "elastic strain energy stored at the contacts"),
+    "U": ("J", "gravity potential relative to the start elevation"),
+    "E_beta": ("J", "cumulative energy dissipated by the dashpots (or at rigid impacts)"),
+    "E_t": ("J", "total energy E_k + E_s + U + E_beta (eq. 41)"),
+    "S": ("m", "horizontal displacement from the start, x - x_start"),
+    "contact_force_x": ("N", "x of the total contact force on the moving body"),
+    "contact_force_y": ("N", "y of the total contact force on the moving body"),
+    "collision_t": ("s", "time of the primary collision (first contact with a new base disc)"),
+    "collision_x": ("m", "x of the body's centre at the primary collision"),
+    "collision_disc": ("1", "1-based index of the base disc hit"),
+    "collision_angle": ("rad", "collision angle gamma^c = atan2(y - y_j, x - x_j) (eq. 44)"),
+    "collision_vx_before": ("m s-1", "v_x just before the primary collision"),
+    "collision_vx_after": ("m s-1", "v_x when the primary impact's restitution phase ends"),
+    "collision_E_m": ("J", "mechanical energy E_k + E_s + U at the primary collision (eq. 40)"),
+    "collision_dE": ("J", "energy dissipated in the primary impact"),
+    "impact_t": ("s", "time of a contact onset (primary or secondary impact)"),
+    "impact_x": ("m", "x of the body's centre at the impact"),
+    "impact_disc": ("1", "1-based index of the base disc of the impact"),
+    "impact_vn": ("m s-1", "normal approach speed at the impact"),
+    "base_x": ("m", "x of the base disc centres (y = 0)"),
+    "base_r": ("m", "base disc radii"),
+}
+
+
+def versions() -> dict:
+    import numba
+    import netCDF4
+
+    from . import __version__
+
+    return {"bumpsim_version": __version__, "numpy_version": np.__version__,
+            "numba_version": numba.__version__, "xarray_version": xr.__version__,
+            "netcdf4_version": netCDF4.__version__, "python_version": platform.python_version()}
+
+
+def _var(dim, values, name, dtype=np.float64):
+    units, long_name = VARIABLES[name]
+    return xr.Variable(dim, np.asarray(values, dtype=dtype),
+                       attrs={"units": units, "long_name": long_name})
+
+
+def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
+    """Build the result Dataset (SPEC §8.2) of one run."""
+    s = traj.samples
+    data = {}
+    for name in ("x", "y", "vx", "vy", "omega", "theta", "E_k", "E_s", "U", "E_beta",
+                 "contact_force_x", "contact_force_y"):
+        data[name] = _var("time", s[name], name)
+    data["E_t"] = _var("time", s["E_k"] + s["E_s"] + s["U"] + s["E_beta"], "E_t")
+    data["S"] = _var("time", s["x"] - scene.x0, "S")
+    for name, values in traj.collisions.items():
+        dtype = np.int32 if name == "collision_disc" else np.float64
+        data[name] = _var("collision", values, name, dtype)
+    for name, values in traj.impacts.items():
+        dtype = np.int32 if name == "impact_disc" else np.float64
+        data[name] = _var("impact", values, name, dtype)
+    data["base_x"] = _var("base_disc", scene.base_x, "base_x")
+    data["base_r"] = _var("base_disc", scene.base_r, "base_r")
+    coords = {"t": _var("time", s["t"], "t")}
+    ds = xr.Dataset(data, coords=coords)
+
+    e_t = ds["E_t"].values
+    e_k0 = 0.5 * scene.body_mass * (scene.vx0 ** 2 + scene.vy0 ** 2)
+    dev = float(np.max(np.abs(e_t - e_t[0]))) if len(e_t) else 0.0
+    if e_k0 > 0:
+        residual, residual_kind = dev / e_k0, "relative to the initial kinetic energy"
+    else:
+        residual, residual_kind = dev, "absolute (J): the initial kinetic energy is zero"
+    x_end = float(s["x"][-1])
+    k = int(np.searchsorted(scene.base_x, x_end, side="right"))  # x_k <= x < x_{k+1}, 1-based
+    attrs = {
+        "Conventions": "CF-1.8",
+        "title": "bumpsim run",
+        "source": f"bumpsim {scene.solver['method']} solver",
+        "references": "Wang et al., Granular Matter 21(2), 2019, doi:10.1007/s10035-019-0879-5",
+        "method": scene.solver["method"],
+        "status": traj.status,
+        "S_stop": x_end - scene.x0,
+        "rest_trough": k,
+        "energy_residual": residual,
+        "energy_residual_kind": residual_kind,
+        "steps": traj.steps,
+        "wall_seconds": traj.wall_seconds,
+        "body_radius": scene.body_radius,
+        "body_mass": scene.body_mass,
+        "body_shape": scene.config["body"]["shape"],
+        "start_disc": scene.start_index + 1,
+        "x_start": scene.x0,
+        "y_start": scene.y0,
+        "gravity": scene.gravity,
+        "scene": scene.to_yaml(),
+        "notes": "; ".join(scene.notes),
+    }
+    attrs.update(versions())
+    attrs.update(traj.extra_attrs)
+    ds.attrs.update(attrs)
+    return ds
+
+
+def write_netcdf(ds: xr.Dataset, path) -> Path:
+    """Write ``ds`` to ``path`` atomically (temp file in the same folder, then rename), with
+    zlib compression on every variable. An interrupted write leaves no partial file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    enc = {name: {"zlib": True, "complevel": 4, "shuffle": True} for name in ds.variables}
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    os.close(fd)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def open_result(path) -> xr.Dataset:
+    """Load a result file fully into memory and close it (safe to overwrite afterwards)."""
+    with xr.open_dataset(path, engine="netcdf4") as ds:
+        return ds.load()

@@ -1,0 +1,383 @@
+"""Scene file -> validated, resolved :class:`Scene` (SPEC §8.1).
+
+A scene is given as a YAML file or a dict; every key has a default (the paper's validation
+scene), unknown keys are errors, and every bad value is rejected before anything runs with a
+:class:`SceneError` naming the key, the value and what is allowed. ``--set key=value``
+overrides any key.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import re
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import jsonschema
+import numpy as np
+import yaml
+
+from . import surfaces
+from .contact import hertz_coefficient
+
+
+class SceneError(ValueError):
+    """A scene that cannot run: the message names the offending key and value."""
+
+
+# ---------------------------------------------------------------------------- YAML loading
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads ``1e-5`` as a float (YAML 1.2), as users write it."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                    |[-+]?\.(?:inf|Inf|INF)
+                    |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."))
+
+
+def yaml_load(text: str):
+    """Parse YAML text with the scene loader (floats like ``1e-5`` included)."""
+    return yaml.load(text, Loader=_Loader)
+
+
+def _schema() -> dict:
+    text = resources.files("bumpsim").joinpath("schemas/scene.schema.yaml").read_text()
+    return yaml_load(text)
+
+
+def _with_defaults(validator_class):
+    """jsonschema validator that fills ``default`` values of missing properties (a copy each)."""
+    validate_props = validator_class.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for name, sub in properties.items():
+                if "default" in sub and name not in instance:
+                    instance[name] = copy.deepcopy(sub["default"])
+        yield from validate_props(validator, properties, instance, schema)
+
+    return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
+
+
+_Validator = _with_defaults(jsonschema.Draft202012Validator)
+
+
+def _error_message(err: jsonschema.ValidationError) -> str:
+    key = ".".join(str(p) for p in err.absolute_path) or "<scene>"
+    if err.validator == "additionalProperties":
+        extra = sorted(set(err.instance) - set(err.schema.get("properties", {})))
+        allowed = ", ".join(sorted(err.schema.get("properties", {})))
+        where = f"{key}." if key != "<scene>" else ""
+        return f"unknown key {where}{extra[0]} (allowed here: {allowed})"
+    if err.validator == "enum":
+        return f"{key} = {err.instance!r}: must be one of {err.validator_value}"
+    if err.validator in ("minimum", "exclusiveMinimum", "maximum", "exclusiveMaximum"):
+        word = {"minimum": ">=", "exclusiveMinimum": ">", "maximum": "<=",
+                "exclusiveMaximum": "<"}[err.validator]
+        return f"{key} = {err.instance!r}: must be {word} {err.validator_value}"
+    if err.validator == "type":
+        return f"{key} = {err.instance!r}: must be of type {err.validator_value}"
+    if err.validator == "oneOf" and key == "solver.dt":
+        return f"solver.dt = {err.instance!r}: must be 'auto' or a number > 0 (s)"
+    if err.validator == "oneOf":
+        return f"{key} = {err.instance!r}: not valid ({err.message})"
+    return f"{key} = {err.instance!r}: {err.message}"
+
+
+def set_key(config: dict, dotted: str, value) -> None:
+    """Set ``config[a][b] = value`` for ``dotted = 'a.b'`` (creating sub-dicts)."""
+    parts = dotted.split(".")
+    if not all(parts):
+        raise SceneError(f"--set {dotted!r}: expected key.subkey=value")
+    node = config
+    for p in parts[:-1]:
+        nxt = node.setdefault(p, {})
+        if not isinstance(nxt, dict):
+            raise SceneError(f"--set {dotted!r}: {p} is not a section")
+        node = nxt
+    node[parts[-1]] = value
+
+
+def parse_override(text: str) -> tuple[str, object]:
+    """``'contact.damping=0.9'`` -> ``('contact.damping', 0.9)`` (value parsed as YAML)."""
+    if "=" not in text:
+        raise SceneError(f"--set {text!r}: expected key=value, e.g. contact.damping=0.9")
+    key, raw = text.split("=", 1)
+    try:
+        value = yaml_load(raw) if raw.strip() else raw
+    except yaml.YAMLError as exc:
+        raise SceneError(f"--set {text!r}: cannot parse value: {exc}") from None
+    return key.strip(), value
+
+
+# ---------------------------------------------------------------------------- the scene
+@dataclass
+class Scene:
+    """A validated scene, resolved to arrays (SI units).
+
+    ``config`` is the full resolved configuration (all defaults filled, plain YAML types); the
+    other attributes are derived from it.
+    """
+
+    config: dict
+    base_x: np.ndarray          #: base-disc centres x_j (m), y_j = 0
+    base_r: np.ndarray          #: base-disc radii r_j (m)
+    base_mass: np.ndarray       #: nominal base-disc masses ρ_s π r_j² (kg), unit thickness
+    body_radius: float          #: r (m)
+    body_mass: float            #: m = ρ π r² (kg)
+    start_index: int            #: 0-based index of the start disc
+    x0: float                   #: initial centre (m)
+    y0: float
+    vx0: float                  #: initial velocity (m/s)
+    vy0: float = 0.0
+    notes: list = field(default_factory=list)
+
+    # ------------------------------------------------------------------ derived quantities
+    @property
+    def gravity(self) -> float:
+        return float(self.config["gravity"])
+
+    @property
+    def contact(self) -> dict:
+        return self.config["contact"]
+
+    @property
+    def solver(self) -> dict:
+        return self.config["solver"]
+
+    def mass_ratio(self) -> np.ndarray:
+        """``m_c/m`` per base disc: the dashpot mass relative to the body's (SPEC §2)."""
+        if self.contact["damping_mass"] == "body":
+            return np.ones_like(self.base_r)
+        return self.base_mass / (self.body_mass + self.base_mass)
+
+    def stiffness(self) -> np.ndarray:
+        """Per base disc: Hertz ``K`` (N/m^1.5) or linear ``k_n`` (N/m)."""
+        c = self.contact
+        if c["law"] == "hertz":
+            return hertz_coefficient(c["shear_modulus"], c["poisson"], self.body_radius,
+                                     self.base_r)
+        return np.full_like(self.base_r, c["stiffness"])
+
+    def damping_factor(self) -> np.ndarray:
+        """``2 β √m_c`` (kg^½) per base disc, so that ``c = damping_factor · √k`` (eq. 2)."""
+        return 2.0 * self.contact["damping"] * np.sqrt(self.mass_ratio() * self.body_mass)
+
+    def contact_period(self) -> float:
+        """Shortest natural period (s) of the body on its contacts, used by ``dt: auto``.
+
+        The fastest possible normal approach is ``v_max = √(v0² + 2 g y0)`` (all potential energy
+        above the base line turned into speed). For Hertz the tangent stiffness at the overlap of
+        a head-on impact at ``v_max`` is ``k = 1.5 K δ_max^{1/2}`` with
+        ``δ_max = (5 m v_max²/(4K))^{2/5}``; for linear, ``k = k_n``. Two contacts can act at
+        once (a trough), so ``T = 2π √(m/(2 k_max))``.
+        """
+        m = self.body_mass
+        k = self.stiffness()
+        if self.contact["law"] == "hertz":
+            v_max = math.sqrt(self.vx0 ** 2 + self.vy0 ** 2 + 2.0 * self.gravity * self.y0)
+            v_max = max(v_max, 1e-3)
+            delta = (1.25 * m * v_max ** 2 / k) ** 0.4
+            k_t = 1.5 * k * np.sqrt(delta)
+        else:
+            k_t = k
+        return float(2.0 * math.pi * math.sqrt(m / (2.0 * k_t.max())))
+
+    def time_step(self) -> float:
+        """The DEM time step (s): ``solver.dt`` or ``dt_safety × contact_period()`` for ``auto``."""
+        dt = self.solver["dt"]
+        if dt == "auto":
+            return self.solver["dt_safety"] * self.contact_period()
+        return float(dt)
+
+    def stable_time_step(self) -> float:
+        """Velocity-Verlet stability bound ``2/ω_max = contact_period()/π`` (s)."""
+        return self.contact_period() / math.pi
+
+    def restitution(self) -> np.ndarray:
+        """Normal restitution per base disc for the rigid solvers (SPEC §3).
+
+        ``kawaguchi``: ``exp(-βπ/√(1-β²))`` for every disc (the paper's choice). ``matched``: the
+        restitution the scene's DEM law and modes really give for a head-on impact of this body
+        on each base disc, with the same ``damping_mass`` convention.
+        """
+        from .contact import kawaguchi_restitution, restitution
+
+        c = self.contact
+        if self.solver["restitution"] == "kawaguchi":
+            return np.full_like(self.base_r, kawaguchi_restitution(c["damping"]))
+        ratios = self.mass_ratio()
+        cache: dict[float, float] = {}
+        out = np.empty_like(self.base_r)
+        for j, q in enumerate(ratios):
+            if q not in cache:
+                cache[q] = restitution(c["damping"], c["law"], c["dashpot"],
+                                       c["dashpot_stiffness"], float(q))
+            out[j] = cache[q]
+        return out
+
+    def to_yaml(self) -> str:
+        return yaml.safe_dump(self.config, sort_keys=False)
+
+
+def _resolve_surface(s: dict, base_dir: Path | None) -> tuple[np.ndarray, np.ndarray]:
+    kind = s["kind"]
+    foreign = {"uniform": ("radii", "gaps", "file"),
+               "mixed": ("radii", "gaps", "file"),
+               "explicit": ()}[kind]
+    for key in foreign:
+        if key in s:
+            raise SceneError(f"surface.{key} is only used with surface.kind: explicit "
+                             f"(here kind = {kind!r})")
+    if kind == "uniform":
+        return surfaces.uniform(s["radius"], s["gap_ratio"], s["count"])
+    if kind == "mixed":
+        if s["radius_mean"] <= s["radius_min"]:
+            raise SceneError(f"surface.radius_mean = {s['radius_mean']!r}: must be > "
+                             f"surface.radius_min = {s['radius_min']!r}")
+        return surfaces.mixed(s["radius_mean"], s["radius_sd"], s["gap_mean"], s["gap_sd"],
+                              s["count"], s["seed"], s["sample"], s["radius_min"],
+                              s["gap_reading"])
+    # explicit
+    if ("file" in s) == ("radii" in s):
+        raise SceneError("surface.kind: explicit needs exactly one of surface.radii (with "
+                         "surface.gaps) or surface.file")
+    if "file" in s:
+        path = Path(s["file"])
+        if not path.is_absolute() and base_dir is not None:
+            path = base_dir / path
+        if not path.is_file():
+            raise SceneError(f"surface.file = {s['file']!r}: no such file")
+        try:
+            return surfaces.read_profile_csv(str(path))
+        except (ValueError, UnicodeDecodeError) as exc:
+            raise SceneError(f"surface.file = {s['file']!r}: {exc}") from None
+    radii = np.asarray(s["radii"], dtype=np.float64)
+    gaps_in = s.get("gaps", 0.0)
+    if isinstance(gaps_in, list):
+        if len(gaps_in) != len(radii) - 1:
+            raise SceneError(f"surface.gaps has {len(gaps_in)} values: needs "
+                             f"len(surface.radii) - 1 = {len(radii) - 1}")
+        gaps = np.asarray(gaps_in, dtype=np.float64)
+    else:
+        gaps = np.full(len(radii) - 1, float(gaps_in))
+    return radii, gaps
+
+
+def _check_finite(config: dict, prefix: str = "") -> None:
+    for key, val in config.items():
+        name = f"{prefix}{key}"
+        if isinstance(val, dict):
+            _check_finite(val, name + ".")
+        elif isinstance(val, float) and not math.isfinite(val):
+            raise SceneError(f"{name} = {val!r}: must be a finite number")
+        elif isinstance(val, list) and any(isinstance(v, float) and not math.isfinite(v)
+                                           for v in val):
+            raise SceneError(f"{name} contains a non-finite number")
+
+
+def load_scene(source=None, overrides=(), base_dir: str | Path | None = None) -> Scene:
+    """Build a validated :class:`Scene`.
+
+    Parameters
+    ----------
+    source : path to a YAML scene file, a dict, or None (the default scene).
+    overrides : iterable of ``"key.sub=value"`` strings or ``(key, value)`` pairs, applied after
+        the file (``--set`` on the command line).
+    base_dir : folder that relative ``surface.file`` paths refer to (default: the scene file's).
+
+    Raises
+    ------
+    SceneError naming the key, the offending value and what is allowed.
+    """
+    if source is None:
+        config: dict = {}
+    elif isinstance(source, dict):
+        config = copy.deepcopy(source)
+    else:
+        path = Path(source)
+        if not path.is_file():
+            raise SceneError(f"scene file {str(path)!r}: no such file")
+        try:
+            config = yaml_load(path.read_text())
+        except (yaml.YAMLError, UnicodeDecodeError) as exc:
+            raise SceneError(f"scene file {str(path)!r} is not valid YAML: {exc}") from None
+        if config is None:
+            config = {}
+        if base_dir is None:
+            base_dir = path.parent
+    if not isinstance(config, dict):
+        raise SceneError(f"a scene must be a mapping of sections, got {type(config).__name__}")
+    for item in overrides:
+        key, value = parse_override(item) if isinstance(item, str) else item
+        set_key(config, key, value)
+
+    errors = sorted(_Validator(_schema()).iter_errors(config),
+                    key=lambda e: (list(e.absolute_path), e.validator))
+    if errors:
+        raise SceneError(_error_message(errors[0]))
+    _check_finite(config)
+    return _resolve(config, Path(base_dir) if base_dir is not None else None)
+
+
+def _resolve(config: dict, base_dir: Path | None) -> Scene:
+    body, surf, start = config["body"], config["surface"], config["start"]
+    radii, gaps = _resolve_surface(surf, base_dir)
+    if len(gaps) != len(radii) - 1:
+        raise SceneError(f"surface: {len(radii)} radii need {len(radii) - 1} gaps, "
+                         f"got {len(gaps)}")
+    if (radii <= 0).any():
+        j = int(np.argmax(radii <= 0))
+        raise SceneError(f"surface radius of base disc {j + 1} = {float(radii[j])!r}: must be > 0")
+    if (gaps < 0).any():
+        j = int(np.argmax(gaps < 0))
+        raise SceneError(f"surface gap after base disc {j + 1} = {float(gaps[j])!r}: must be >= 0")
+    base_x = surfaces.centres(radii, gaps)
+    r = float(body["radius"])
+    hole = surfaces.uncovered_span(base_x, radii, r)
+    if hole is not None:
+        raise SceneError(
+            f"surface gap after base disc {hole + 1} = {float(gaps[hole])!r} m is wider than a body of "
+            f"radius {r} can bridge: it would fall through the substrate")
+    n = len(radii)
+    start_index = int(start["disc"]) - 1
+    if start_index >= n:
+        raise SceneError(f"start.disc = {start['disc']}: the surface has only {n} base discs")
+    on_env = surfaces.tops_on_envelope(base_x, radii, r)
+    if not on_env[start_index]:
+        if start["disc_policy"] == "next_on_envelope":
+            later = np.nonzero(on_env[start_index:])[0]
+            if len(later) == 0:
+                raise SceneError(f"start.disc = {start['disc']}: no base disc from there on has "
+                                 "its top on the envelope")
+            start_index += int(later[0])
+        else:
+            raise SceneError(
+                f"start.disc = {start['disc']}: its top is covered by a larger neighbour (not on "
+                "the centroid envelope); pick another disc or set start.disc_policy: "
+                "next_on_envelope")
+    rho_s = float(surf["density"])
+    scene = Scene(
+        config=config,
+        base_x=base_x,
+        base_r=radii,
+        base_mass=rho_s * np.pi * radii ** 2,
+        body_radius=r,
+        body_mass=float(body["density"]) * math.pi * r ** 2,
+        start_index=start_index,
+        x0=float(base_x[start_index]),
+        y0=r + float(radii[start_index]),
+        vx0=float(start["vx"]),
+    )
+    if scene.solver["dt"] != "auto" and scene.solver["method"] == "dem":
+        limit = scene.stable_time_step()
+        if scene.solver["dt"] > limit:
+            scene.notes.append(f"solver.dt = {scene.solver['dt']} exceeds the estimated stable "
+                               f"limit {limit:.3g} s")
+    return scene

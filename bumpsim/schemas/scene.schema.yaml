@@ -1,0 +1,83 @@
+# JSON schema of a bumpsim scene file (SPEC §8.1). Every key has a default: the paper's
+# validation scene (§3): a 0.3 m disc on touching 0.05 m discs, Hertz, G = 100 GPa, v0 = 0.5.
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: bumpsim scene
+type: object
+additionalProperties: false
+default: {}
+properties:
+  body:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      shape: {enum: [disc], default: disc, description: "moving body: a single disc"}
+      radius: {type: number, exclusiveMinimum: 0, default: 0.3, description: "disc radius r (m)"}
+      density: {type: number, exclusiveMinimum: 0, default: 2000.0, description: "kg/m^3 (unit thickness)"}
+  surface:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      kind: {enum: [uniform, mixed, explicit], default: uniform}
+      density: {type: number, exclusiveMinimum: 0, default: 2000.0, description: "base disc density (kg/m^3): nominal mass for damping_mass reduced"}
+      count: {type: integer, minimum: 2, default: 200, description: "number of base discs (uniform, mixed)"}
+      # uniform
+      radius: {type: number, exclusiveMinimum: 0, default: 0.05, description: "r̄ (m)"}
+      gap_ratio: {type: number, minimum: 0, default: 0.0, description: "η: gap = η r̄"}
+      # mixed
+      radius_mean: {type: number, exclusiveMinimum: 0, default: 0.04}
+      radius_sd: {type: number, minimum: 0, default: 0.01}
+      radius_min: {type: number, exclusiveMinimum: 0, default: 0.005, description: "radii <= this are redrawn"}
+      gap_mean: {type: number, minimum: 0, default: 0.02}
+      gap_sd: {type: number, minimum: 0, default: 0.0065}
+      gap_reading: {enum: [absolute, percent], default: absolute}
+      seed: {type: integer, minimum: 0, default: 0}
+      sample: {type: integer, minimum: 0, default: 0}
+      # explicit
+      radii: {type: array, minItems: 2, items: {type: number, exclusiveMinimum: 0}}
+      gaps:
+        oneOf:
+          - {type: number, minimum: 0}
+          - {type: array, items: {type: number, minimum: 0}}
+      file: {type: string, minLength: 1, description: "CSV with columns radius,gap (m)"}
+  contact:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      law: {enum: [hertz, linear], default: hertz}
+      shear_modulus: {type: number, exclusiveMinimum: 0, default: 1.0e+11, description: "G (Pa), Hertz"}
+      poisson: {type: number, minimum: 0, exclusiveMaximum: 0.5, default: 0.3}
+      stiffness: {type: number, exclusiveMinimum: 0, default: 1.0e+8, description: "k_n (N/m), linear"}
+      damping: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.5, description: "critical damping ratio β"}
+      dashpot: {enum: [full, no_tension], default: full}
+      dashpot_stiffness: {enum: [tangent, secant], default: tangent}
+      damping_mass: {enum: [reduced, body], default: reduced}
+  start:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      disc: {type: integer, minimum: 1, default: 1, description: "1-based base disc the body starts on top of"}
+      disc_policy: {enum: [exact, next_on_envelope], default: exact}
+      vx: {type: number, default: 0.5, description: "initial horizontal velocity v0 (m/s)"}
+  solver:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      method: {enum: [dem, event, paper], default: dem}
+      dt:
+        default: auto
+        oneOf:
+          - {const: auto}
+          - {type: number, exclusiveMinimum: 0}
+      dt_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.005, description: "auto dt = dt_safety x contact period"}
+      paper_dt: {type: number, exclusiveMinimum: 0, default: 1.0e-4, description: "Δt of the paper's algorithm (s)"}
+      t_max: {type: number, exclusiveMinimum: 0, default: 60.0}
+      output_every: {type: number, exclusiveMinimum: 0, default: 1.0e-3}
+      restitution: {enum: [kawaguchi, matched], default: kawaguchi}
+      rest_speed: {type: number, exclusiveMinimum: 0, default: 1.0e-4}
+      rest_time: {type: number, exclusiveMinimum: 0, default: 0.02}
+  gravity: {type: number, minimum: 0, default: 9.81}

@@ -1,0 +1,216 @@
+"""Substrate generators and surface statistics (paper §4.4, §4.6; SPEC §1, §4).
+
+A substrate is a row of fixed base discs with radii ``r_j`` and gaps ``gap_j`` between disc j and
+j+1; centres are ``(x_j, 0)`` with ``x_1 = r_1`` and ``x_{j+1} = x_j + r_j + gap_j + r_{j+1}``
+(eq. 5 for touching discs). Everything here is plain numpy.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+
+def centres(radii: np.ndarray, gaps: np.ndarray) -> np.ndarray:
+    """Centre abscissae ``x_j`` (m) of base discs with ``radii`` (N) and ``gaps`` (N-1), SPEC §1."""
+    radii = np.asarray(radii, dtype=np.float64)
+    gaps = np.asarray(gaps, dtype=np.float64)
+    steps = radii[:-1] + gaps + radii[1:]
+    return radii[0] + np.concatenate(([0.0], np.cumsum(steps)))
+
+
+def uniform(radius: float, gap_ratio: float, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Equal discs of radius ``r̄`` spaced by ``η r̄`` (paper §4.4, Fig. 11)."""
+    return np.full(count, float(radius)), np.full(count - 1, float(gap_ratio) * radius)
+
+
+def mixed_generator(seed: int, sample: int) -> np.random.Generator:
+    """The random stream of mixed-surface ``sample`` under ``seed``.
+
+    Stream ``sample`` is child ``sample`` of ``SeedSequence(seed)`` (what
+    ``SeedSequence(seed).spawn(n)[sample]`` gives), so every sample is independent and its
+    numbers do not depend on how many samples are drawn, on the machine, or on the order of runs.
+    """
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence(seed, spawn_key=(sample,))))
+
+
+def _truncated_normal(rng: np.random.Generator, mean: float, sd: float, count: int,
+                      accept) -> np.ndarray:
+    """Draw ``count`` normal variates, resampling each rejected draw until ``accept`` holds."""
+    out = rng.normal(mean, sd, count)
+    bad = ~accept(out)
+    tries = 0
+    while bad.any():
+        out[bad] = rng.normal(mean, sd, int(bad.sum()))
+        bad = ~accept(out)
+        tries += 1
+        if tries > 10_000:
+            raise ValueError(f"N({mean}, {sd}) almost never gives an acceptable value")
+    return out
+
+
+def mixed(radius_mean: float, radius_sd: float, gap_mean: float, gap_sd: float, count: int,
+          seed: int, sample: int = 0, radius_min: float = 0.005,
+          gap_reading: str = "absolute") -> tuple[np.ndarray, np.ndarray]:
+    """Random mixed surface (paper §4.6, Figs. 15–17): radii ~ N(mean, sd), gaps independent.
+
+    Non-physical draws are resampled (radius ≤ ``radius_min`` — 5 mm by default — or gap < 0):
+    the radii are drawn first (all ``count``), then the gaps, each rejected value redrawn from the
+    same stream. ``gap_reading``:
+
+    - ``absolute`` (default): the gap distribution is in metres (``N(20 mm, 6.5 mm)``);
+    - ``percent``: ``gap_mean``/``gap_sd`` are read as a gap coefficient η in percent and the
+      gap is ``η/100 · radius_mean`` (the other reading of the paper's "N(20, 6.5)").
+    """
+    rng = mixed_generator(seed, sample)
+    radii = _truncated_normal(rng, radius_mean, radius_sd, count, lambda r: r > radius_min)
+    gaps = _truncated_normal(rng, gap_mean, gap_sd, count - 1, lambda g: g >= 0.0)
+    if gap_reading == "percent":
+        gaps = gaps / 100.0 * radius_mean
+    elif gap_reading != "absolute":
+        raise ValueError(f"gap_reading = {gap_reading!r}: expected 'absolute' or 'percent'")
+    return radii, gaps
+
+
+def profile_height(x: np.ndarray, base_x: np.ndarray, base_r: np.ndarray) -> np.ndarray:
+    """Surface profile ``h(x) = max_j √(r_j² − (x − x_j)²)`` (0 in the gaps), SPEC §4."""
+    x = np.asarray(x, dtype=np.float64)
+    h = np.zeros_like(x)
+    # discs are sorted by centre: only the neighbours of x can reach it
+    rmax = base_r.max()
+    lo = np.searchsorted(base_x, x - rmax, side="left")
+    hi = np.searchsorted(base_x, x + rmax, side="right")
+    for k in range(int((hi - lo).max(initial=0)) + 1):
+        j = np.minimum(lo + k, len(base_x) - 1)
+        ok = (lo + k) < hi
+        d2 = base_r[j] ** 2 - (x - base_x[j]) ** 2
+        h = np.where(ok & (d2 > 0), np.maximum(h, np.sqrt(np.clip(d2, 0, None))), h)
+    return h
+
+
+def profile_pieces(base_x: np.ndarray, base_r: np.ndarray) -> list[tuple[int, float, float]]:
+    """Exact decomposition of the profile ``h(x)`` into arcs: ``(j, a, b)`` = disc j is the
+    highest on ``[a, b]`` and ``h > 0`` there.
+
+    For discs centred on one line, ``h_j(x)² + x² = 2 x_j x + r_j² − x_j²`` is linear in x, so
+    the highest disc at x is given by the upper envelope of these lines (a 1-D power diagram),
+    found in O(N) since the slopes ``2 x_j`` are sorted.
+    """
+    hull: list[int] = []
+
+    xs = np.asarray(base_x, dtype=np.float64)
+    r2 = np.asarray(base_r, dtype=np.float64) ** 2
+
+    def cross(a, b):  # x where line a meets line b (x_b > x_a), in a cancellation-free form
+        return 0.5 * (xs[a] + xs[b]) + (r2[a] - r2[b]) / (2.0 * (xs[b] - xs[a]))
+
+    for j in range(len(xs)):
+        while len(hull) >= 2 and cross(hull[-2], j) <= cross(hull[-2], hull[-1]):
+            hull.pop()
+        hull.append(j)
+    pieces = []
+    for k, j in enumerate(hull):
+        a = -np.inf if k == 0 else cross(hull[k - 1], j)
+        b = np.inf if k == len(hull) - 1 else cross(j, hull[k + 1])
+        a = max(a, base_x[j] - base_r[j])
+        b = min(b, base_x[j] + base_r[j])
+        if b > a:
+            pieces.append((j, float(a), float(b)))
+    return pieces
+
+
+def statistics(base_x: np.ndarray, base_r: np.ndarray) -> tuple[float, float]:
+    """Mean height ``ȳ`` (m) and variance ``Var(y)`` (m²) of the profile ``h(x)`` over the row.
+
+    SPEC §4 replacement of eqs. 42–43 (which as printed integrate ``y dy``): the averages of
+    ``h`` and ``(h − ȳ)²`` over ``x ∈ [x_1, x_N]`` (crest to crest), integrated exactly arc by
+    arc (:func:`profile_pieces`). For a uniform row this equals one half period and
+    ``ȳ = π r̄ / (4 (1 + η/2))``.
+    """
+    lo, hi = float(base_x[0]), float(base_x[-1])
+    s1 = 0.0
+    s2 = 0.0
+    for j, a, b in profile_pieces(base_x, base_r):
+        a, b = max(a, lo), min(b, hi)
+        if b <= a:
+            continue
+        r = float(base_r[j])
+        ua, ub = a - base_x[j], b - base_x[j]
+        # snap ends that round-off put a hair inside the disc's edge, where √(r² − u²) has an
+        # infinite slope (the snap changes the integral by O((1e-9 r)^{3/2}))
+        ua = -r if ua < -r * (1 - 1e-9) else ua
+        ub = r if ub > r * (1 - 1e-9) else ub
+
+        def f1(u):  # ∫ √(r² − u²) du
+            w = math.sqrt(max(r * r - u * u, 0.0))
+            return 0.5 * (u * w + r * r * math.asin(max(-1.0, min(1.0, u / r))))
+
+        s1 += f1(ub) - f1(ua)
+        s2 += r * r * (ub - ua) - (ub ** 3 - ua ** 3) / 3.0
+    length = hi - lo
+    mean = s1 / length
+    return mean, s2 / length - mean * mean
+
+
+def uniform_collision_angle(body_radius: float, radius: float, gap_ratio: float) -> float:
+    """Geometric collision angle on a uniform row (SPEC §4, eq. 44):
+    ``γ^c = π − arccos(r̄(1 + η/2)/(r + r̄))`` (rad)."""
+    return float(np.pi - np.arccos(radius * (1.0 + 0.5 * gap_ratio) / (body_radius + radius)))
+
+
+def tops_on_envelope(base_x: np.ndarray, base_r: np.ndarray, body_radius: float) -> np.ndarray:
+    """Boolean per disc: is the top of disc j's centroid circle on the centroid profile?
+
+    The centroid profile is the upper envelope of circles of radius ``R_j = r + r_j`` about the
+    base centres (paper §2.3.1). Disc j's top ``(x_j, R_j)`` is on it unless another circle k
+    covers that point, ``(x_j − x_k)² + R_j² < R_k²``. Only neighbours within ``2 max R`` matter.
+    """
+    reach = body_radius + base_r
+    n = len(base_x)
+    on = np.ones(n, dtype=bool)
+    span = 2.0 * reach.max()
+    lo = np.searchsorted(base_x, base_x - span, side="left")
+    hi = np.searchsorted(base_x, base_x + span, side="right")
+    for k in range(int((hi - lo).max(initial=0))):
+        j = lo + k
+        ok = (j < hi) & (j != np.arange(n))
+        jj = np.minimum(j, n - 1)
+        covered = ok & ((base_x - base_x[jj]) ** 2 + reach ** 2 < reach[jj] ** 2 * (1 - 1e-14))
+        on &= ~covered
+    return on
+
+
+def uncovered_span(base_x: np.ndarray, base_r: np.ndarray, body_radius: float):
+    """First index j (0-based) where consecutive centroid circles fail to meet, or None.
+
+    The body can bridge the row only if the union of the intervals ``[x_j − R_j, x_j + R_j]``
+    covers ``[x_1, x_N]``; otherwise it would fall through a gap.
+    """
+    reach = body_radius + base_r
+    right = np.maximum.accumulate(base_x + reach)
+    bad = np.nonzero(right[:-1] <= (base_x - reach)[1:])[0]
+    return int(bad[0]) if len(bad) else None
+
+
+def read_profile_csv(path: str) -> tuple[np.ndarray, np.ndarray]:
+    """Read a measured profile: CSV with header ``radius,gap`` (m); ``gap`` is the gap to the
+    next disc, empty (or absent) on the last row. Raises ``ValueError`` naming the row."""
+    import csv
+
+    radii, gaps = [], []
+    with open(path, newline="") as fh:
+        reader = csv.DictReader(fh)
+        if reader.fieldnames is None or "radius" not in reader.fieldnames:
+            raise ValueError(f"{path}: expected a header with columns 'radius' and 'gap'")
+        rows = list(reader)
+    for i, row in enumerate(rows, start=2):
+        try:
+            radii.append(float(row["radius"]))
+            g = (row.get("gap") or "").strip()
+            if i - 2 < len(rows) - 1:
+                gaps.append(float(g))
+        except (TypeError, ValueError):
+            raise ValueError(f"{path}, line {i}: cannot read radius/gap from {row}") from None
+    if len(radii) < 2:
+        raise ValueError(f"{path}: a profile needs at least 2 discs, found {len(radii)}")
+    return np.array(radii), np.array(gaps)

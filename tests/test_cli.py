@@ -1,0 +1,96 @@
+"""Command line and NetCDF output: exit codes, messages, atomic files, the §8.2 contract."""
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from bumpsim.cli import main
+from bumpsim.result import open_result
+
+SAMPLE_VARS = ["t", "x", "y", "vx", "vy", "omega", "theta", "E_k", "E_s", "U", "E_beta", "E_t"]
+COLLISION_VARS = ["collision_t", "collision_x", "collision_disc", "collision_angle",
+                  "collision_vx_before", "collision_vx_after", "collision_E_m", "collision_dE"]
+
+
+def test_run_writes_contract(tmp_path, capsys):
+    out = tmp_path / "r.nc"
+    assert main(["run", "-o", str(out), "--set", "contact.damping=0.9"]) == 0
+    assert "status=rest" in capsys.readouterr().out
+    ds = open_result(out)
+    for name in SAMPLE_VARS:
+        assert name in ds.variables and ds[name].dims == ("time",)
+        assert ds[name].attrs["units"] and ds[name].attrs["long_name"]
+    for name in COLLISION_VARS:
+        assert ds[name].dims == ("collision",) and ds[name].attrs["units"]
+    for key in ("status", "S_stop", "rest_trough", "energy_residual", "steps", "wall_seconds",
+                "scene", "bumpsim_version", "numba_version"):
+        assert key in ds.attrs
+    assert "damping: 0.9" in ds.attrs["scene"]
+    assert ds.attrs["rest_trough"] == 19
+    assert oct(os.stat(out).st_mode & 0o777) == "0o644"
+    assert ds["x"].encoding.get("zlib") or ds["x"].encoding.get("compression") == "zlib"
+
+
+def test_scene_file_roundtrip(tmp_path):
+    """The resolved scene stored in a result reruns to the same numbers."""
+    out1, out2, scene = tmp_path / "a.nc", tmp_path / "b.nc", tmp_path / "s.yaml"
+    assert main(["run", "-q", "-o", str(out1), "--set", "contact.damping=0.3"]) == 0
+    scene.write_text(open_result(out1).attrs["scene"])
+    assert main(["run", "-q", str(scene), "-o", str(out2)]) == 0
+    a, b = open_result(out1), open_result(out2)
+    np.testing.assert_array_equal(a["x"].values, b["x"].values)
+
+
+@pytest.mark.parametrize("args,message", [
+    (["--set", "contact.damping=1.5"], "contact.damping = 1.5"),
+    (["--set", "body.radius=-1"], "body.radius = -1"),
+    (["--set", "solver.dt=0"], "solver.dt = 0"),
+    (["--set", "surface.gap_ratio=-0.2"], "surface.gap_ratio = -0.2"),
+    (["--set", "contact.dampng=0.2"], "unknown key contact.dampng"),
+    (["--set", "start.vx=fast"], "start.vx = 'fast'"),
+    (["--set", "nonsense"], "expected key=value"),
+    (["missing.yaml"], "no such file"),
+])
+def test_bad_input_exit_2_one_line_no_file(tmp_path, capsys, args, message):
+    out = tmp_path / "bad.nc"
+    assert main(["run", *args, "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1
+    assert not out.exists() and not list(tmp_path.iterdir())
+
+
+def test_bad_yaml_file(tmp_path, capsys):
+    f = tmp_path / "s.yaml"
+    f.write_text("contact: {damping: [\n")
+    assert main(["run", str(f), "-o", str(tmp_path / "o.nc")]) == 2
+    assert "not valid YAML" in capsys.readouterr().err
+
+
+def test_console_script_and_help():
+    r = subprocess.run([sys.executable, "-m", "bumpsim.cli", "--help"], capture_output=True,
+                       text=True)
+    assert r.returncode == 0 and "run" in r.stdout
+
+
+def test_interrupted_write_leaves_no_file(tmp_path, monkeypatch):
+    from bumpsim import result
+
+    ds = xr.Dataset({"x": ("time", np.zeros(3))})
+
+    def boom(self, path, **kw):
+        open(path, "wb").write(b"partial")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", boom)
+    with pytest.raises(KeyboardInterrupt):
+        result.write_netcdf(ds, tmp_path / "o.nc")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_restitution_command(capsys):
+    assert main(["restitution", "0.5", "--law", "linear"]) == 0
+    assert "e=0.1630" in capsys.readouterr().out
+    assert main(["restitution", "--inverse", "0.5"]) == 0

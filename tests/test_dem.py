@@ -1,0 +1,115 @@
+"""DEM kernel physics: energy ledger, convergence order, paper §4.1 result, determinism."""
+import math
+
+import numpy as np
+import pytest
+
+import bumpsim
+from bumpsim.api import simulate_dem
+from bumpsim.surfaces import uniform_collision_angle
+from conftest import assert_no_nan
+
+
+def run(**sections):
+    return bumpsim.run({k: v for k, v in sections.items()})
+
+
+def test_elastic_run_conserves_energy_at_default_dt():
+    ds = run(contact={"damping": 0.0}, solver={"t_max": 60.0})
+    assert ds.attrs["status"] == "t_max"          # β = 0 never comes to rest
+    assert ds.attrs["energy_residual"] <= 1e-4
+    assert_no_nan(ds)
+
+
+def test_elastic_run_conserves_energy_at_small_dt():
+    ds = run(contact={"damping": 0.0}, solver={"dt": 1e-6, "t_max": 5.0})
+    assert ds.attrs["energy_residual"] <= 1e-6
+
+
+@pytest.mark.parametrize("mode", [{"dashpot": "full"}, {"dashpot": "no_tension"},
+                                  {"damping_mass": "body"}, {"dashpot_stiffness": "secant"}])
+def test_ledger_closes_and_is_second_order(mode):
+    contact = {"damping": 0.5, **mode}
+    coarse = run(contact=contact)
+    assert coarse.attrs["status"] == "rest"
+    assert coarse.attrs["energy_residual"] <= 1e-4
+    dt = coarse.attrs["dt"]
+    fine = run(contact=contact, solver={"dt": dt / 10})
+    ratio = coarse.attrs["energy_residual"] / fine.attrs["energy_residual"]
+    assert 40 < ratio < 250, ratio         # second order: ~100x for 10x smaller dt
+
+
+def test_dissipation_is_monotone_and_positive():
+    ds = run(contact={"damping": 0.9})
+    e_b = ds["E_beta"].values
+    assert (np.diff(e_b) >= -1e-12).all()
+    assert e_b[-1] > 0
+
+
+def test_paper_validation_beta09_stops_between_discs_19_and_20():
+    ds = run(contact={"damping": 0.9}, start={"vx": 0.5})
+    assert ds.attrs["status"] == "rest"
+    assert ds.attrs["rest_trough"] == 19
+    x = ds["x"].values[-1]
+    bx = ds["base_x"].values
+    assert bx[18] <= x < bx[19]
+    # at rest in the trough, the centre sits above the trough's corner
+    assert x == pytest.approx(0.5 * (bx[18] + bx[19]), abs=1e-4)
+
+
+def test_collision_records():
+    ds = run(contact={"damping": 0.9}, start={"vx": 0.5})
+    discs = ds["collision_disc"].values
+    # primary collisions: each base disc once, in travel order, starting with disc 2
+    assert discs[0] == 2 and (np.diff(discs) == 1).all()
+    gamma = uniform_collision_angle(0.3, 0.05, 0.0)
+    assert ds["collision_angle"].values[0] == pytest.approx(gamma, abs=2e-3)
+    assert ((ds["collision_angle"] > math.pi / 2) & (ds["collision_angle"] <= math.pi)).all()
+    assert (ds["collision_dE"].values >= 0).all()
+    assert ds.sizes["impact"] >= ds.sizes["collision"]
+    assert (ds["impact_vn"].values > 0).all()
+
+
+def test_rest_is_symmetric_under_mirroring():
+    """A body launched leftwards from the mirrored start of a symmetric row stops mirrored."""
+    n = 60
+    right = run(surface={"count": n}, start={"disc": 20, "vx": 0.5}, contact={"damping": 0.9})
+    left = run(surface={"count": n}, start={"disc": n - 19, "vx": -0.5},
+               contact={"damping": 0.9})
+    # mirrored centres differ from the originals by round-off (x_j are sums of radii), which the
+    # ~10^6 steps amplify to ~1e-9 m: far below the trough spacing (0.1 m)
+    assert left.attrs["rest_trough"] == 60 - right.attrs["rest_trough"]
+    assert left.attrs["S_stop"] == pytest.approx(-right.attrs["S_stop"], abs=1e-7)
+
+
+def test_off_substrate_status():
+    ds = run(start={"vx": -0.5})
+    assert ds.attrs["status"] == "off_substrate"
+    ds = run(surface={"count": 10}, start={"vx": 2.0}, contact={"damping": 0.1})
+    assert ds.attrs["status"] == "off_substrate"
+    assert_no_nan(ds)
+
+
+def test_rerun_is_bitwise_identical():
+    a = run(contact={"damping": 0.3})
+    b = run(contact={"damping": 0.3})
+    for name in a.data_vars:
+        np.testing.assert_array_equal(a[name].values, b[name].values)
+
+
+def test_result_independent_of_substrate_length():
+    """Contact search only looks near the body: 100 or 20 000 base discs, identical numbers."""
+    a = run(surface={"count": 100})
+    b = run(surface={"count": 20000})
+    for name in ("x", "y", "vx", "E_beta"):
+        np.testing.assert_array_equal(a[name].values, b[name].values)
+
+
+def test_too_large_time_step_is_reported_not_nan():
+    scene = bumpsim.load_scene({"solver": {"dt": 2e-3}})
+    assert scene.notes and "stable" in scene.notes[0]
+    ds = bumpsim.run(scene)
+    assert ds.attrs["status"] == "unstable"
+    assert_no_nan(ds)
+
+

@@ -1,0 +1,131 @@
+"""Scene files: defaults, overrides, surfaces, and every class of rejected input."""
+import math
+
+import numpy as np
+import pytest
+
+import bumpsim
+from bumpsim import surfaces
+from bumpsim.scene import SceneError, load_scene
+
+
+def test_defaults_are_the_validation_scene():
+    s = load_scene()
+    assert s.body_radius == 0.3 and s.body_mass == pytest.approx(565.4867, rel=1e-6)
+    assert (s.base_r == 0.05).all() and len(s.base_r) == 200
+    assert s.base_x[0] == 0.05 and np.allclose(np.diff(s.base_x), 0.1)
+    assert (s.x0, s.y0, s.vx0) == (0.05, 0.35, 0.5)
+    assert s.base_mass[0] == pytest.approx(15.708, rel=1e-4)
+    c = s.contact
+    assert (c["law"], c["shear_modulus"], c["poisson"], c["dashpot"], c["damping_mass"]) == \
+        ("hertz", 1e11, 0.3, "full", "reduced")
+
+
+def test_overrides_and_yaml_floats(tmp_path):
+    f = tmp_path / "s.yaml"
+    f.write_text("contact: {damping: 0.9}\nsolver: {dt: 1e-5}\n")
+    s = load_scene(f, ["start.vx=1.0", "surface.count=50"])
+    assert s.contact["damping"] == 0.9 and s.solver["dt"] == 1e-5
+    assert s.vx0 == 1.0 and len(s.base_r) == 50
+
+
+def test_explicit_lists_and_csv_agree(tmp_path):
+    csv = tmp_path / "p.csv"
+    csv.write_text("radius,gap\n0.05,0.01\n0.04,0.0\n0.06,\n")
+    a = load_scene({"surface": {"kind": "explicit", "file": "p.csv"}}, base_dir=tmp_path)
+    b = load_scene({"surface": {"kind": "explicit", "radii": [0.05, 0.04, 0.06],
+                                "gaps": [0.01, 0.0]}})
+    np.testing.assert_array_equal(a.base_x, b.base_x)
+    assert b.base_x[1] == pytest.approx(0.05 + 0.05 + 0.01 + 0.04)
+
+
+def test_mixed_surface_is_seeded_and_sample_independent():
+    def mixed(**kw):
+        return load_scene({"surface": {"kind": "mixed", **kw},
+                           "start": {"disc_policy": "next_on_envelope"}})
+    a, b, c = mixed(seed=7, sample=3), mixed(seed=7, sample=3), mixed(seed=7, sample=4)
+    np.testing.assert_array_equal(a.base_r, b.base_r)
+    assert not np.array_equal(a.base_r, c.base_r)
+    # stream `sample` is child `sample` of SeedSequence(seed)
+    child = np.random.SeedSequence(7).spawn(5)[3]
+    expect = np.random.Generator(np.random.PCG64(child)).normal(0.04, 0.01, 200)
+    keep = expect > 0.005            # rejected draws are redrawn later in the stream
+    np.testing.assert_array_equal(a.base_r[keep], expect[keep])
+    r = np.concatenate([mixed(sample=k).base_r for k in range(20)])
+    assert r.min() > 0.005 and abs(r.mean() - 0.04) < 0.002
+
+
+def test_mixed_gap_percent_reading():
+    s = load_scene({"surface": {"kind": "mixed", "gap_reading": "percent", "gap_mean": 20.0,
+                                "gap_sd": 6.5}, "start": {"disc_policy": "next_on_envelope"}})
+    gaps = np.diff(s.base_x) - s.base_r[:-1] - s.base_r[1:]
+    assert 0.2 * 0.04 * 0.7 < gaps.mean() < 0.2 * 0.04 * 1.3
+
+
+def test_uniform_surface_statistics():
+    for eta in (0.0, 0.5, 1.0):
+        x = surfaces.centres(*surfaces.uniform(0.05, eta, 11))
+        mean, var = surfaces.statistics(x, np.full(11, 0.05))
+        assert mean == pytest.approx(math.pi * 0.05 / (4 * (1 + 0.5 * eta)), rel=1e-12)
+        # closed-form variance over a half period L = r̄(1 + η/2): <h²> = (2/3) r̄³ / L
+        L = 0.05 * (1 + 0.5 * eta)
+        assert var == pytest.approx(2 / 3 * 0.05 ** 3 / L - mean ** 2, rel=1e-10)
+    # against brute-force sampling on an irregular row
+    r = np.array([0.05, 0.02, 0.06, 0.01, 0.04])
+    x = surfaces.centres(r, np.array([0.0, 0.01, 0.0, 0.02]))
+    grid = np.linspace(x[0], x[-1], 400001)
+    h = surfaces.profile_height(grid, x, r)
+    mean, var = surfaces.statistics(x, r)
+    assert mean == pytest.approx(h.mean(), rel=1e-4)
+    assert var == pytest.approx(h.var(), rel=1e-3)
+
+
+def test_uncovered_start_disc():
+    cfg = {"surface": {"kind": "explicit", "radii": [0.05, 0.05, 0.01, 0.05, 0.05],
+                       "gaps": 0.0}, "start": {"disc": 3}}
+    with pytest.raises(SceneError, match="start.disc = 3"):
+        load_scene(cfg)
+    cfg["start"]["disc_policy"] = "next_on_envelope"
+    assert load_scene(cfg).start_index == 3
+
+
+BAD = [
+    ({"body": {"radius": -0.3}}, "body.radius = -0.3"),
+    ({"body": {"radius": 0}}, "body.radius = 0"),
+    ({"contact": {"damping": 1.0}}, "contact.damping = 1.0"),
+    ({"contact": {"damping": -0.1}}, "contact.damping = -0.1"),
+    ({"surface": {"gap_ratio": -0.5}}, "surface.gap_ratio = -0.5"),
+    ({"surface": {"kind": "explicit", "radii": [0.05, 0.05], "gaps": [-0.01]}}, "surface.gaps"),
+    ({"surface": {"kind": "explicit", "radii": [0.05, -0.05]}}, "surface.radii"),
+    ({"solver": {"dt": 0}}, "solver.dt = 0"),
+    ({"solver": {"dt": -1e-5}}, "solver.dt = -1e-05"),
+    ({"solver": {"dt": "fast"}}, "solver.dt = 'fast'"),
+    ({"contact": {"dampng": 0.5}}, "unknown key contact.dampng"),
+    ({"colour": "red"}, "unknown key colour"),
+    ({"start": {"vx": "fast"}}, "start.vx = 'fast'"),
+    ({"surface": {"count": 2.5}}, "surface.count = 2.5"),
+    ({"contact": {"law": "hooke"}}, "contact.law = 'hooke'"),
+    ({"start": {"disc": 500}}, "start.disc = 500"),
+    ({"surface": {"kind": "explicit", "radii": [0.05, 0.05, 0.05], "gaps": [0.0]}},
+     "surface.gaps has 1 values"),
+    ({"surface": {"kind": "explicit", "radii": [0.05, 0.05], "gaps": [5.0]}},
+     "wider than a body"),
+    ({"gravity": float("nan")}, "gravity"),
+    ({"surface": {"radii": [0.1, 0.1]}}, "surface.radii is only used"),
+]
+
+
+@pytest.mark.parametrize("cfg,message", BAD, ids=[m for _, m in BAD])
+def test_bad_input_is_rejected_with_the_key_and_value(cfg, message):
+    with pytest.raises(SceneError) as err:
+        load_scene(cfg)
+    assert message in str(err.value)
+
+
+def test_bad_csv(tmp_path):
+    f = tmp_path / "p.csv"
+    f.write_text("radius,gap\n0.05,abc\n0.05,\n")
+    with pytest.raises(SceneError, match="line 2"):
+        load_scene({"surface": {"kind": "explicit", "file": str(f)}})
+    with pytest.raises(SceneError, match="no such file"):
+        load_scene({"surface": {"kind": "explicit", "file": str(tmp_path / "nope.csv")}})
