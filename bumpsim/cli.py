@@ -51,6 +51,36 @@ def _cmd_restitution(args) -> int:
     return 0
 
 
+def _cmd_record(args) -> int:
+    from pathlib import Path
+
+    from .record import check_result, record
+    from .result import open_result
+
+    datasets = {}
+    for name in args.results:
+        f = Path(name)
+        if not f.is_file():
+            raise ValueError(f"{f}: no such file")
+        try:
+            ds = open_result(f)
+        except Exception as exc:  # netCDF4/xarray raise OSError, ValueError, ...
+            raise ValueError(f"{f}: not a NetCDF file ({type(exc).__name__})") from None
+        check_result(str(f), ds)
+        key, i = f.stem, 2
+        while key in datasets:
+            key, i = f"{f.stem}_{i}", i + 1
+        datasets[key] = ds
+    if not args.fps >= 0 or (args.plot_fps is not None and not args.plot_fps >= 0):
+        raise ValueError("--fps/--plot-fps must be >= 0 (0 = every sample)")
+    out = record(datasets, args.output, fps=args.fps or float("inf"),
+                 plot_fps=None if args.plot_fps is None else (args.plot_fps or float("inf")))
+    if not args.quiet:
+        print(f"{out}: {len(datasets)} case(s) ({', '.join(datasets)}), "
+              f"{out.stat().st_size} bytes")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="bumpsim",
@@ -82,6 +112,20 @@ def build_parser() -> argparse.ArgumentParser:
                    help="m_c/m of the dashpot (1 for damping_mass body)")
     e.add_argument("--inverse", action="store_true", help="values are e; print β")
     e.set_defaults(func=_cmd_restitution)
+
+    c = sub.add_parser("record", help="write a rerun recording (.rrd) of one or more results "
+                                      "(open it with `rerun FILE.rrd`)")
+    c.add_argument("results", nargs="+", help="result NetCDF file(s); series are named by "
+                                              "the file stems")
+    c.add_argument("-o", "--output", required=True, help="output .rrd file")
+    c.add_argument("--fps", type=float, default=60.0,
+                   help="frames per simulated second of the 2D scene (0 = every sample; "
+                        "default 60)")
+    c.add_argument("--plot-fps", type=float, default=None,
+                   help="samples per simulated second of the plots (default: --fps)")
+    c.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
+    c.set_defaults(func=_cmd_record)
+
     return p
 
 
