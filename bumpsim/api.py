@@ -60,6 +60,10 @@ def simulate_dem(scene: Scene, x0=None, y0=None, vx0=None, vy0=None) -> Trajecto
 def simulate(scene: Scene) -> Trajectory:
     """Run the solver the scene names (``solver.method``) and return its :class:`Trajectory`."""
     method = scene.solver["method"]
+    if method == "dem" and scene.uses_clump_kernel:
+        from .dem_clump import simulate_clump   # clump body/base or trough start (§4.8)
+
+        return simulate_clump(scene)
     if method == "dem":
         return simulate_dem(scene)
     from . import rigid

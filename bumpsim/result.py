@@ -48,6 +48,16 @@ VARIABLES = {
     "impact_vn": ("m s-1", "normal approach speed at the impact"),
     "base_x": ("m", "x of the base disc centres (y = 0)"),
     "base_r": ("m", "base disc radii"),
+    "body_disc_dx": ("m", "x of a disc of the moving body relative to its centre of mass, body "
+                          "frame at theta = 0"),
+    "body_disc_dy": ("m", "y of a disc of the moving body relative to its centre of mass, body "
+                          "frame at theta = 0"),
+    "body_disc_r": ("m", "radius of a disc of the moving body"),
+    "base_clump_dx": ("1", "x of a disc of a base clump relative to its centre, in units of "
+                           "the base disc radius base_r"),
+    "base_clump_dy": ("1", "y of a disc of a base clump relative to its centre, in units of "
+                           "the base disc radius base_r"),
+    "base_clump_r": ("1", "radius of a disc of a base clump, in units of base_r"),
 }
 
 
@@ -76,7 +86,8 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
                  "contact_force_x", "contact_force_y"):
         data[name] = _var("time", s[name], name)
     data["E_t"] = _var("time", s["E_k"] + s["E_s"] + s["U"] + s["E_beta"], "E_t")
-    data["S"] = _var("time", s["x"] - scene.x0, "S")
+    x_start = float(traj.extra_attrs.get("x_start", scene.x0))   # a settled start may move
+    data["S"] = _var("time", s["x"] - x_start, "S")
     for name, values in traj.collisions.items():
         dtype = np.int32 if name == "collision_disc" else np.float64
         data[name] = _var("collision", values, name, dtype)
@@ -85,6 +96,19 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
         data[name] = _var("impact", values, name, dtype)
     data["base_x"] = _var("base_disc", scene.base_x, "base_x")
     data["base_r"] = _var("base_disc", scene.base_r, "base_r")
+    body = getattr(scene, "body_clump", None)
+    if body is not None:
+        bdx, bdy, bdr = body.x, body.y, body.r
+    else:
+        bdx, bdy, bdr = [0.0], [0.0], [scene.body_radius]
+    data["body_disc_dx"] = _var("body_disc", bdx, "body_disc_dx")
+    data["body_disc_dy"] = _var("body_disc", bdy, "body_disc_dy")
+    data["body_disc_r"] = _var("body_disc", bdr, "body_disc_r")
+    base = getattr(scene, "base_clump", None)
+    if base is not None:     # each base disc j is this template scaled by base_r[j]
+        for name, vals in (("base_clump_dx", base.x), ("base_clump_dy", base.y),
+                           ("base_clump_r", base.r)):
+            data[name] = _var("base_clump_disc", vals / base.equivalent_radius, name)
     coords = {"t": _var("time", s["t"], "t")}
     ds = xr.Dataset(data, coords=coords)
 
@@ -104,7 +128,7 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
         "references": "Wang et al., Granular Matter 21(2), 2019, doi:10.1007/s10035-019-0879-5",
         "method": scene.solver["method"],
         "status": traj.status,
-        "S_stop": x_end - scene.x0,
+        "S_stop": x_end - x_start,
         "rest_trough": k,
         "energy_residual": residual,
         "energy_residual_kind": residual_kind,

@@ -137,6 +137,22 @@ class Scene:
     vx0: float                  #: initial velocity (m/s)
     vy0: float = 0.0
     notes: list = field(default_factory=list)
+    body_clump: object = None   #: :class:`bumpsim.clumps.Clump` of a clump body (None: a disc)
+    base_clump: object = None   #: base clump template, area-equivalent radius 1 (None: discs)
+    start_trough: int = 0       #: 1-based trough k of a trough start (0: start on a disc top)
+    theta0: float = 0.0         #: initial angle of a clump body (rad, anticlockwise)
+
+    @property
+    def uses_clump_kernel(self) -> bool:
+        """True when the scene needs :mod:`bumpsim.dem_clump` (clump body, clump base or a
+        trough start); plain disc scenes keep :mod:`bumpsim.dem`."""
+        return (self.body_clump is not None or self.base_clump is not None
+                or self.start_trough > 0)
+
+    @property
+    def rotation(self) -> str:
+        """``free`` or ``restricted`` (a single frictionless disc never spins: ``restricted``)."""
+        return self.config["body"].get("rotation", "restricted")
 
     # ------------------------------------------------------------------ derived quantities
     @property
@@ -317,16 +333,66 @@ def load_scene(source=None, overrides=(), base_dir: str | Path | None = None) ->
     for item in overrides:
         key, value = parse_override(item) if isinstance(item, str) else item
         set_key(config, key, value)
+    given_disc = isinstance(config.get("start"), dict) and "disc" in config["start"]
 
     errors = sorted(_Validator(_schema()).iter_errors(config),
                     key=lambda e: (list(e.absolute_path), e.validator))
     if errors:
         raise SceneError(_error_message(errors[0]))
     _check_finite(config)
-    return _resolve(config, Path(base_dir) if base_dir is not None else None)
+    return _resolve(config, Path(base_dir) if base_dir is not None else None, given_disc)
 
 
-def _resolve(config: dict, base_dir: Path | None) -> Scene:
+_CLUMP_KEYS = ("clump", "sub_discs", "phase")
+
+
+def _resolve_clump_keys(section: dict, name: str, is_body: bool):
+    """Validate and fill the clump keys of ``body`` or ``surface``; return the clump kind or
+    None (plain disc)."""
+    from .clumps import NAMED_SUB_DISCS
+
+    if is_body and section["shape"] == "disc":
+        for key in (*_CLUMP_KEYS, "rotation"):
+            if key in section:
+                raise SceneError(f"body.{key} is only used with body.shape: clump "
+                                 "(here shape = 'disc')")
+        return None
+    kind = section.get("clump")
+    if kind is None and not is_body:
+        for key in ("sub_discs", "phase"):
+            if key in section:
+                raise SceneError(f"{name}.{key} is only used with {name}.clump: B, C or ring")
+        return None
+    kind = kind or "A"
+    n = section.get("sub_discs")
+    if kind == "A":
+        for key in ("sub_discs", "phase"):
+            if key in section:
+                raise SceneError(f"{name}.{key} = {section[key]!r}: clump A is a single disc "
+                                 "(no sub-discs)")
+    elif kind == "ring":
+        if n is None:
+            raise SceneError(f"{name}.clump = 'ring' needs {name}.sub_discs (an integer >= 3)")
+    elif n is not None and n != NAMED_SUB_DISCS[kind]:
+        raise SceneError(f"{name}.sub_discs = {n}: clump {kind} has {NAMED_SUB_DISCS[kind]} "
+                         "sub-discs (use clump: ring for another number)")
+    section["clump"] = kind
+    if kind != "A":
+        section["sub_discs"] = int(n if n is not None else NAMED_SUB_DISCS[kind])
+        section["phase"] = float(section.get("phase", 90.0))
+    if is_body:
+        section.setdefault("rotation", "free")
+    return kind
+
+
+def _make_clump(section: dict, radius: float):
+    from .clumps import make_clump
+
+    return make_clump(section["clump"], radius, section.get("sub_discs"),
+                      math.radians(section.get("phase", 90.0)))
+
+
+def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> Scene:
     body, surf, start = config["body"], config["surface"], config["start"]
     radii, gaps = _resolve_surface(surf, base_dir)
     if len(gaps) != len(radii) - 1:
@@ -346,6 +412,13 @@ def _resolve(config: dict, base_dir: Path | None) -> Scene:
             f"surface gap after base disc {hole + 1} = {float(gaps[hole])!r} m is wider than a body of "
             f"radius {r} can bridge: it would fall through the substrate")
     n = len(radii)
+    body_kind = _resolve_clump_keys(body, "body", True)
+    base_kind = _resolve_clump_keys(surf, "surface", False)
+    trough = start.get("trough")
+    if "settle" in start and trough is None:
+        raise SceneError("start.settle is only used with start.trough")
+    if trough is not None or body_kind is not None or base_kind not in (None, "A"):
+        return _resolve_clump_scene(config, base_x, radii, body_kind, base_kind, given_disc)
     start_index = int(start["disc"]) - 1
     if start_index >= n:
         raise SceneError(f"start.disc = {start['disc']}: the surface has only {n} base discs")
@@ -376,6 +449,77 @@ def _resolve(config: dict, base_dir: Path | None) -> Scene:
         vx0=float(start["vx"]),
     )
     if scene.solver["dt"] != "auto" and scene.solver["method"] == "dem":
+        limit = scene.stable_time_step()
+        if scene.solver["dt"] > limit:
+            scene.notes.append(f"solver.dt = {scene.solver['dt']} exceeds the estimated stable "
+                               f"limit {limit:.3g} s")
+    return scene
+
+
+def _resolve_clump_scene(config: dict, base_x, radii, body_kind, base_kind,
+                         given_disc: bool) -> Scene:
+    """Clump body and/or clump base discs and/or a trough start (docs/clumps.md): the start is
+    the body (θ = 0) lowered vertically onto the substrate until its first contact, above the
+    top of ``start.disc`` or the midpoint of trough ``start.trough``."""
+    from . import clumps
+
+    body, surf, start = config["body"], config["surface"], config["start"]
+    method = config["solver"]["method"]
+    if method != "dem":
+        raise SceneError(f"solver.method = {method!r}: clump bodies, clump surfaces and trough "
+                         "starts need solver.method: dem")
+    n = len(radii)
+    r = float(body["radius"])
+    body_clump = _make_clump(body, r) if body_kind is not None else None
+    base_clump = _make_clump(surf, 1.0) if base_kind not in (None, "A") else None
+    shape = body_clump if body_clump is not None else clumps.make_clump("A", r)
+    trough = start.get("trough")
+    if trough is not None:
+        if given_disc:
+            raise SceneError(f"start.trough = {trough} and start.disc = {start['disc']} are "
+                             "exclusive: give one of them")
+        if trough > n - 1:
+            raise SceneError(f"start.trough = {trough}: must be <= {n - 1} (trough k lies between "
+                             f"base discs k and k+1 of {n})")
+        start["settle"] = bool(start.get("settle", True))
+        start_index = trough - 1
+        x0 = 0.5 * (float(base_x[trough - 1]) + float(base_x[trough]))
+    else:
+        start_index = int(start["disc"]) - 1
+        if start_index >= n:
+            raise SceneError(f"start.disc = {start['disc']}: the surface has only {n} base discs")
+        # the envelope rule of the disc scene, with the area-equivalent radii
+        on_env = surfaces.tops_on_envelope(base_x, radii, r)
+        if not on_env[start_index]:
+            later = np.nonzero(on_env[start_index:])[0]
+            if start["disc_policy"] != "next_on_envelope" or len(later) == 0:
+                raise SceneError(f"start.disc = {start['disc']}: its top is covered by a larger "
+                                 "neighbour (not on the centroid envelope); pick another disc or "
+                                 "set start.disc_policy: next_on_envelope")
+            start_index += int(later[0])
+        x0 = float(base_x[start_index])
+    theta0 = 0.0      # the clump as built (docs/clumps.md); settling is done by the kernel
+    y0 = clumps.start_height(shape, theta0, x0, base_x, radii, base_clump)
+    if not math.isfinite(y0):
+        raise SceneError(f"start: no base disc below the body at x = {x0!r} m")
+    rho_s = float(surf["density"])
+    scene = Scene(
+        config=config,
+        base_x=base_x,
+        base_r=radii,
+        base_mass=rho_s * np.pi * radii ** 2,
+        body_radius=r,
+        body_mass=float(body["density"]) * math.pi * r ** 2,
+        start_index=start_index,
+        x0=x0,
+        y0=y0,
+        vx0=float(start["vx"]),
+        body_clump=body_clump,
+        base_clump=base_clump,
+        start_trough=int(trough or 0),
+        theta0=theta0,
+    )
+    if scene.solver["dt"] != "auto":
         limit = scene.stable_time_step()
         if scene.solver["dt"] > limit:
             scene.notes.append(f"solver.dt = {scene.solver['dt']} exceeds the estimated stable "

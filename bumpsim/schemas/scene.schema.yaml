@@ -11,9 +11,14 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      shape: {enum: [disc], default: disc, description: "moving body: a single disc"}
-      radius: {type: number, exclusiveMinimum: 0, default: 0.3, description: "disc radius r (m)"}
+      shape: {enum: [disc, clump], default: disc, description: "moving body: a single disc, or a clump of discs (§4.8, docs/clumps.md)"}
+      radius: {type: number, exclusiveMinimum: 0, default: 0.3, description: "disc radius r (m); for a clump its area-equivalent radius"}
       density: {type: number, exclusiveMinimum: 0, default: 2000.0, description: "kg/m^3 (unit thickness)"}
+      # shape: clump only (no schema default: filled when the body is a clump)
+      clump: {enum: [A, B, C, ring], description: "Fig. 20: A one disc, B 8 / C 16 touching sub-discs on the primary's perimeter, ring: sub_discs of them (default A)"}
+      sub_discs: {type: integer, minimum: 3, description: "number of sub-discs of a ring clump (B: 8, C: 16)"}
+      phase: {type: number, description: "polar angle (deg) of the first sub-disc centre at theta = 0 (default 90: one on top)"}
+      rotation: {enum: [free, restricted], description: "free: integrate the rotation; restricted: omega = 0 (Figs. 21-22) (default free)"}
   surface:
     type: object
     additionalProperties: false
@@ -41,6 +46,11 @@ properties:
           - {type: number, minimum: 0}
           - {type: array, items: {type: number, minimum: 0}}
       file: {type: string, minLength: 1, description: "CSV with columns radius,gap (m)"}
+      # base clumps (no schema default: A = plain discs); each base disc is replaced by a clump of
+      # the same area at the same centre
+      clump: {enum: [A, B, C, ring], description: "clump type of every base disc (default A: discs)"}
+      sub_discs: {type: integer, minimum: 3, description: "sub-discs of a ring base clump"}
+      phase: {type: number, description: "polar angle (deg) of the first sub-disc of each base clump (default 90: one on top)"}
   contact:
     type: object
     additionalProperties: false
@@ -62,6 +72,8 @@ properties:
       disc: {type: integer, minimum: 1, default: 1, description: "1-based base disc the body starts on top of"}
       disc_policy: {enum: [exact, next_on_envelope], default: exact}
       vx: {type: number, default: 0.5, description: "initial horizontal velocity v0 (m/s)"}
+      trough: {type: integer, minimum: 1, description: "start at rest in the trough between base discs k and k+1 (exclusive with disc); no default"}
+      settle: {type: boolean, description: "trough start: let the body settle at rest (beta 0.9) before v0 is applied (default true)"}
   solver:
     type: object
     additionalProperties: false
