@@ -15,7 +15,34 @@ order, so the ledger ``E_k + E_s + U + E_β`` closes to O(Δt²) (eqs. 1, 40, 41
 
 Contact search: the base discs are sorted; a pointer ``i`` with ``x_i <= x < x_{i+1}`` is moved
 incrementally and only the discs ``lo[i]..hi[i]`` that can reach that interval are tested, so
-a step costs the same for 10² or 10⁶ base discs.
+a step costs the same for 10² or 10⁶ base discs. Within that range one comparison,
+``dx² >= R_max² − y²``, rejects the discs the body cannot reach at its current height.
+
+Performance notes (docs/performance.md, bench/bench_core.py). The time loop is latency bound: one
+step is a chain of dependent square roots and a division (overlap → δ^{1/2} → dashpot
+stiffness → 2×2 solve → velocity → next position), so what pays is keeping everything else off
+that chain and its branches predictable. For every run that ends normally the numbers are
+bitwise identical to the first version of this kernel (same floating-point operations in the
+same order); the changes are:
+
+- the cheap height test above instead of testing every disc of ``lo[i]..hi[i]``;
+- the strain energy computed with the contact (one pass over the contacts, not two);
+- contact onsets detected by comparing with the previous step's (sorted, ≤ 8) contact list, and
+  only when the list changed, instead of clearing and setting an N-long flag array every step;
+- output, collision and impact buffers that grow on demand (allocated outside the time loop,
+  which runs as an inner loop between growths), so neither ``t_max/output_every`` nor the number
+  of base discs sets the memory or the start-up cost of a run;
+- ``error_model='numpy'`` (no Python division-by-zero checks; a zero determinant or distance
+  gives inf/NaN, which the health check turns into ``status = unstable``).
+
+End of a run (docs/performance.md §4): ``rest`` when the body leans on at least two discs, is
+slower than ``rest_speed`` for ``rest_time`` and has less mechanical energy than both
+neighbouring crests (on a single frictionless contact it can only balance on a crest, an unstable
+equilibrium); ``unstable`` when an overlap exceeds ``max_overlap``, when the ledger
+``E_k + E_s + U + E_β`` grows by more than ``ENERGY_GROWTH_TOL`` of the exchangeable energy
+(initial kinetic energy + potential energy down to :func:`profile_floor`), or when a step ends
+non-finite (that step is undone, so no NaN is reported); ``off_substrate`` beyond the first or
+last base centre; ``t_max``.
 """
 from __future__ import annotations
 
@@ -65,34 +92,67 @@ def crest_heights(base_x: np.ndarray, reach: np.ndarray, on_envelope: np.ndarray
     return left_h, right_h
 
 
-@numba.njit(cache=True)
-def _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode,
-              idx, nx, ny, ovl, fe, cc):
+_JIT = dict(cache=True, error_model="numpy")
+_GROW_ROWS = 1024          # initial rows of the growable output buffers
+#: a run whose energy ledger E_k + E_s + U + E_β grows by more than this fraction of the
+#: exchangeable energy (initial kinetic energy + potential energy down to the profile's lowest
+#: point) is stopped as ``unstable``
+ENERGY_GROWTH_TOL = 0.01
+
+
+@numba.njit(**_JIT)
+def profile_floor(base_x, reach):
+    """A lower bound (m) of the centroid profile's height: the lowest intersection of
+    consecutive centroid circles (on ``[x_j, x_{j+1}]`` the envelope is at least that high; 0
+    where one circle does not reach over the other's centre line)."""
+    y_low = math.inf
+    for j in range(base_x.shape[0] - 1):
+        d = base_x[j + 1] - base_x[j]
+        a = (d * d + reach[j] * reach[j] - reach[j + 1] * reach[j + 1]) / (2.0 * d)
+        h2 = reach[j] * reach[j] - a * a
+        y = math.sqrt(h2) if h2 > 0.0 and 0.0 <= a <= d else 0.0
+        y_low = min(y_low, y)
+    if base_x.shape[0] < 2:
+        y_low = 0.0
+    return y_low
+
+
+@numba.njit(**_JIT)
+def _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode, w2_of,
+              idx, nx, ny, ovl, fe, cc, es):
     """Find the contacts of a body centred at (x, y) among discs lo[i]..hi[i].
 
-    Fills per-contact arrays (index, normal, overlap, elastic force, dashpot coefficient) and
-    returns their number (capped at MAX_CONTACTS).
+    ``w2_of`` is ``R_max² (1 + 1e-9)`` with ``R_max`` the largest ``reach``: a disc with
+    ``dx² >= R_max² (1 + 1e-9) − y²`` cannot touch the body (the 1e-9 keeps the test
+    conservative far above round-off, so the contacts found, and their order, are exactly those of
+    the full test ``dx² + y² < reach_j²`` on every disc of the range). Fills per-contact arrays
+    (index, normal, overlap, elastic force, dashpot coefficient, strain energy) and returns their
+    number (capped at MAX_CONTACTS).
     """
     nc = 0
+    w2 = w2_of - y * y
     for j in range(lo[i], hi[i] + 1):
         dx = x - base_x[j]
-        if dx > reach[j] or dx < -reach[j]:
+        if dx * dx >= w2:
             continue
         d2 = dx * dx + y * y
-        if d2 < reach[j] * reach[j] and nc < MAX_CONTACTS:
+        rj = reach[j]
+        if d2 < rj * rj and nc < MAX_CONTACTS:
             d = math.sqrt(d2)
-            delta = reach[j] - d
+            delta = rj - d
             idx[nc] = j
             nx[nc] = dx / d
             ny[nc] = y / d
             ovl[nc] = delta
-            fe[nc] = elastic_force(law, stiffness[j], delta)
-            cc[nc] = dashpot_coefficient(law, stiff_mode, stiffness[j], delta, damp[j])
+            k = stiffness[j]
+            fe[nc] = elastic_force(law, k, delta)
+            cc[nc] = dashpot_coefficient(law, stiff_mode, k, delta, damp[j])
+            es[nc] = strain_energy(law, k, delta)
             nc += 1
     return nc
 
 
-@numba.njit(cache=True)
+@numba.njit(**_JIT)
 def _closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2):
     """Solve (I + h C) v = v_half + h F_e + g Δt/2 for v, with h = Δt/(2m), over active contacts."""
     axx = 1.0
@@ -112,7 +172,23 @@ def _closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2):
     return (ayy * bx - axy * by) / det, (axx * by - axy * bx) / det
 
 
-@numba.njit(cache=True)
+@numba.njit(**_JIT)
+def _grow(a, rows):
+    """A copy of ``a`` with ``rows`` rows (>= its own), the new rows zero."""
+    b = np.zeros((rows, a.shape[1]))
+    b[:a.shape[0]] = a
+    return b
+
+
+@numba.njit(**_JIT)
+def _capacity(buf, limit):
+    """Rows usable before ``buf`` must grow; ``limit`` rows are never exceeded (no growth due)."""
+    if buf.shape[0] >= limit:
+        return np.iinfo(np.int64).max
+    return buf.shape[0]
+
+
+@numba.njit(**_JIT)
 def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, crest_right,
              law, stiff_mode, dashpot_mode, mass, gravity,
              x0, y0, vx0, vy0, start_index, dt, t_max, output_every,
@@ -121,32 +197,42 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
 
     Parameters (SI units): ``base_x`` centres (y = 0); ``reach`` = r + r_j; ``stiffness`` K_j or
     k_n; ``damp`` = 2 β √m_c per disc; ``max_overlap`` the overlap per disc beyond which the run
-    is declared ``unstable`` (half the smaller radius: the contact model has lost its meaning); ``lo``/``hi`` from :func:`reach_ranges`; crest heights
-    from :func:`crest_heights`; ``law``/``stiff_mode``/``dashpot_mode`` codes of
-    :mod:`bumpsim.contact`.
+    is declared ``unstable`` (half the smaller radius: the contact model has lost its meaning);
+    ``lo``/``hi`` from :func:`reach_ranges` (any wider ranges give the same result, slower);
+    crest heights from :func:`crest_heights`; ``law``/``stiff_mode``/``dashpot_mode`` codes of
+    :mod:`bumpsim.contact`. A sample is taken every ``output_every`` s (``<= dt``: every step)
+    and at the end; ``rest_speed = 0`` disables the rest test (the run goes to ``t_max``).
 
     Returns
     -------
-    samples (n_s, 13), n_s, collisions (N, 8), n_c, impacts (max_impacts, 4), n_i, status, steps
+    samples (>= n_s, 13), n_s, collisions (>= n_c, 8), n_c, impacts (>= n_i, 4), n_i, status,
+    steps. Only the first ``n_s``/``n_c``/``n_i`` rows are meaningful (the buffers grow on
+    demand); at most ``max_impacts`` impacts are kept.
     """
     n = base_x.shape[0]
     n_out = int(t_max / output_every) + 3
-    samples = np.zeros((n_out, N_SAMPLE))
-    colls = np.zeros((n, N_COLL))
-    impacts = np.zeros((max_impacts, N_IMPACT))
+    samples = np.zeros((min(n_out, _GROW_ROWS), N_SAMPLE))
+    colls = np.zeros((min(n, _GROW_ROWS) + MAX_CONTACTS, N_COLL))
+    impacts = np.zeros((min(max_impacts, _GROW_ROWS), N_IMPACT))
     touched = np.zeros(n, dtype=np.bool_)
-    in_contact = np.zeros(n, dtype=np.bool_)
     idx = np.zeros(MAX_CONTACTS, dtype=np.int64)
     nx = np.zeros(MAX_CONTACTS)
     ny = np.zeros(MAX_CONTACTS)
     ovl = np.zeros(MAX_CONTACTS)
     fe = np.zeros(MAX_CONTACTS)
     cc = np.zeros(MAX_CONTACTS)
+    es = np.zeros(MAX_CONTACTS)
     on = np.ones(MAX_CONTACTS, dtype=np.bool_)
-    prev_idx = np.zeros(MAX_CONTACTS, dtype=np.int64)
+    prev_idx = np.zeros(MAX_CONTACTS + 1, dtype=np.int64)
     h = 0.5 * dt / mass
     gdt2 = 0.5 * gravity * dt
     no_tension = dashpot_mode == DASHPOT_NO_TENSION
+    r_max = 0.0
+    for j in range(n):
+        r_max = max(r_max, reach[j])
+    w2_of = r_max * r_max * (1.0 + 1e-9)
+    out_tol = 1e-12 * output_every
+    rest_speed2 = rest_speed * rest_speed * (1.0 + 1e-12)   # prefilter; exact test follows
 
     x = x0
     y = y0
@@ -154,12 +240,13 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     vy = vy0
     i = start_index
     # contact state at the start
-    nc = _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode,
-                   idx, nx, ny, ovl, fe, cc)
+    nc = _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode, w2_of,
+                   idx, nx, ny, ovl, fe, cc, es)
     fx = 0.0
     fy = 0.0
     power = 0.0
     e_s = 0.0
+    start_bad = False
     for k in range(nc):
         vn = -(vx * nx[k] + vy * ny[k])
         f = fe[k] + cc[k] * vn
@@ -168,184 +255,261 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
         fx += f * nx[k]
         fy += f * ny[k]
         power += (f - fe[k]) * vn
-        e_s += strain_energy(law, stiffness[idx[k]], ovl[k])
-        in_contact[idx[k]] = True
+        e_s += es[k]
         touched[idx[k]] = True
+        if ovl[k] > max_overlap[idx[k]]:
+            start_bad = True
+    # contacts of the previous step (ascending j); the body starts resting on its start disc,
+    # which is not a collision (nor an impact), so it counts as a contact already there
     n_prev = nc
     for k in range(nc):
         prev_idx[k] = idx[k]
-    # the body starts resting on its start disc: that is not a collision (nor an impact)
     if 0 <= start_index < n:
         touched[start_index] = True
-        if not in_contact[start_index]:
-            in_contact[start_index] = True
+        listed = False
+        for k in range(nc):
+            if idx[k] == start_index:
+                listed = True
+        if not listed:
             prev_idx[n_prev] = start_index
             n_prev += 1
     e_beta = 0.0
     e_k0 = 0.5 * mass * (vx * vx + vy * vy)
-    e_ref = e_k0 + mass * gravity * y0     # energy above the base line, for the growth guard
+    # growth guard: the energy the body can exchange is its kinetic energy plus the potential
+    # energy down to the lowest point of the centroid profile; a ledger that grows by more than
+    # ENERGY_GROWTH_TOL of that is not integration error any more (see docs/performance.md)
+    e_avail = e_k0 + mass * gravity * max(y0 - profile_floor(base_x, reach), 0.0)
+    growth_limit = ENERGY_GROWTH_TOL * e_avail
     t = 0.0
     steps = 0
     n_s = 0
     n_c = 0
     n_i = 0
     next_out = 0.0
+    out_thr = next_out - out_tol
     slow_since = -1.0
     status = RUNNING
+    if start_bad or not (math.isfinite(fx) and math.isfinite(fy) and math.isfinite(power)):
+        # a start deep inside a base disc (e.g. on its centre: 0/0 normal): nothing to integrate
+        status = UNSTABLE
+        fx = 0.0
+        fy = 0.0
+        power = 0.0
+        out_thr = -math.inf
     # pending primary collision (its "after" values are taken when the impulsive phase ends)
     pend = -1          # row in colls
     pend_disc = -1
     pend_seen_out = False
     max_steps = int(math.ceil(t_max / dt))
+    done = False
 
-    while True:
-        # ---- output (decimated)
-        if t >= next_out - 1e-12 * output_every:
-            if n_s < n_out:
-                samples[n_s, 0] = t
-                samples[n_s, 1] = x
-                samples[n_s, 2] = y
-                samples[n_s, 3] = vx
-                samples[n_s, 4] = vy
-                samples[n_s, 7] = 0.5 * mass * (vx * vx + vy * vy)
-                samples[n_s, 8] = e_s
-                samples[n_s, 9] = mass * gravity * (y - y0)
-                samples[n_s, 10] = e_beta
-                samples[n_s, 11] = fx
-                samples[n_s, 12] = fy
-                n_s += 1
-            next_out += output_every
-        if status != RUNNING:
-            break
-        if steps >= max_steps:
-            status = T_MAX
-            next_out = t       # force a final sample
-            continue
+    while not done:
+        # grow the buffers here, outside the time loop, so that inside it they are invariant
+        cap_s = _capacity(samples, n_out)
+        if n_s >= cap_s:
+            samples = _grow(samples, min(n_out, 2 * samples.shape[0]))
+            cap_s = _capacity(samples, n_out)
+        if n_c + MAX_CONTACTS > colls.shape[0]:
+            colls = _grow(colls, 2 * colls.shape[0])
+        cap_c = colls.shape[0] - MAX_CONTACTS
+        cap_i = _capacity(impacts, max_impacts)
+        if n_i + MAX_CONTACTS > cap_i:
+            impacts = _grow(impacts, min(max_impacts, 2 * impacts.shape[0]))
+            cap_i = _capacity(impacts, max_impacts)
+        while True:
+            # room for one sample and MAX_CONTACTS collisions and impacts in this pass
+            if n_s >= cap_s or n_c > cap_c or n_i + MAX_CONTACTS > cap_i:
+                break
+            # ---- output (decimated)
+            if t >= out_thr:
+                if n_s < n_out:
+                    samples[n_s, 0] = t
+                    samples[n_s, 1] = x
+                    samples[n_s, 2] = y
+                    samples[n_s, 3] = vx
+                    samples[n_s, 4] = vy
+                    samples[n_s, 7] = 0.5 * mass * (vx * vx + vy * vy)
+                    samples[n_s, 8] = e_s
+                    samples[n_s, 9] = mass * gravity * (y - y0)
+                    samples[n_s, 10] = e_beta
+                    samples[n_s, 11] = fx
+                    samples[n_s, 12] = fy
+                    n_s += 1
+                next_out += output_every
+                out_thr = next_out - out_tol
+            if status != RUNNING:
+                done = True
+                break
+            if steps >= max_steps:
+                status = T_MAX
+                out_thr = -math.inf       # force a final sample
+                continue
 
-        # ---- opening half kick and drift
-        vhx = vx + h * fx
-        vhy = vy + h * fy - gdt2
-        x_old_vx = vx
-        x += dt * vhx
-        y += dt * vhy
-        t += dt
-        steps += 1
-        # ---- pointer update
-        while i + 1 < n and x >= base_x[i + 1]:
-            i += 1
-        while i > 0 and x < base_x[i]:
-            i -= 1
-        if x < base_x[0] or x > base_x[n - 1]:
-            status = OFF_SUBSTRATE
-        # ---- forces at the new position, implicit dashpot
-        nc = _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode,
-                       idx, nx, ny, ovl, fe, cc)
-        for k in range(nc):
-            on[k] = True
-        vx, vy = _closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2)
-        if no_tension:
-            for _it in range(3):
-                changed = False
-                for k in range(nc):
-                    if on[k]:
-                        vn = -(vx * nx[k] + vy * ny[k])
-                        if fe[k] + cc[k] * vn < 0.0:
-                            on[k] = False
-                            changed = True
-                if not changed:
-                    break
-                vx, vy = _closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2)
-        fx = 0.0
-        fy = 0.0
-        power_new = 0.0
-        e_s = 0.0
-        bad = False
-        for k in range(nc):
-            vn = -(vx * nx[k] + vy * ny[k])
-            f = fe[k] + cc[k] * vn if on[k] else 0.0
-            fx += f * nx[k]
-            fy += f * ny[k]
-            power_new += (f - fe[k]) * vn
-            e_s += strain_energy(law, stiffness[idx[k]], ovl[k])
-            if ovl[k] > max_overlap[idx[k]]:
-                bad = True
-        e_beta += 0.5 * dt * (power + power_new)
-        power = power_new
-
-        # ---- contact bookkeeping: impacts, primary collisions
-        for k in range(nc):
-            j = idx[k]
-            if not in_contact[j]:
-                vn = -(vx * nx[k] + vy * ny[k])
-                if n_i < max_impacts:
-                    impacts[n_i, 0] = t
-                    impacts[n_i, 1] = x
-                    impacts[n_i, 2] = j + 1
-                    impacts[n_i, 3] = vn
-                    n_i += 1
-                if not touched[j]:
-                    touched[j] = True
-                    if pend >= 0:      # close the previous one where it stands
-                        colls[pend, 5] = vx
-                        colls[pend, 7] = e_beta - colls[pend, 7]
-                    colls[n_c, 0] = t
-                    colls[n_c, 1] = x
-                    colls[n_c, 2] = j + 1
-                    colls[n_c, 3] = math.atan2(y, x - base_x[j])
-                    colls[n_c, 4] = x_old_vx
-                    colls[n_c, 6] = 0.5 * mass * (vx * vx + vy * vy) + e_s + mass * gravity * (y - y0)
-                    colls[n_c, 7] = e_beta   # E_beta at onset; replaced by the difference later
-                    pend = n_c
-                    pend_disc = j
-                    pend_seen_out = False
-                    n_c += 1
-        # end of the pending impact's impulsive phase: restitution over (δ̇ back to >= 0) or
-        # contact lost
-        if pend >= 0:
-            found = False
+            # ---- opening half kick and drift (the state before it is kept: if the step
+            # ends non-finite, the run ends on this last finite state, so no NaN is reported)
+            p_x = x
+            p_y = y
+            p_vx = vx
+            p_vy = vy
+            p_fx = fx
+            p_fy = fy
+            p_es = e_s
+            p_t = t
+            vhx = vx + h * fx
+            vhy = vy + h * fy - gdt2
+            vx_old = vx
+            x += dt * vhx
+            y += dt * vhy
+            t += dt
+            steps += 1
+            # ---- pointer update
+            while i + 1 < n and x >= base_x[i + 1]:
+                i += 1
+            while i > 0 and x < base_x[i]:
+                i -= 1
+            if x < base_x[0] or x > base_x[n - 1]:
+                status = OFF_SUBSTRATE
+            # ---- forces at the new position, implicit dashpot
+            nc = _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode,
+                           w2_of, idx, nx, ny, ovl, fe, cc, es)
+            vx, vy = _closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2)
+            if no_tension:
+                for _it in range(3):
+                    changed = False
+                    for k in range(nc):
+                        if on[k]:
+                            vn = -(vx * nx[k] + vy * ny[k])
+                            if fe[k] + cc[k] * vn < 0.0:
+                                on[k] = False
+                                changed = True
+                    if not changed:
+                        break
+                    vx, vy = _closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2)
+            fx = 0.0
+            fy = 0.0
+            power_new = 0.0
+            e_s = 0.0
+            bad = False
             for k in range(nc):
-                if idx[k] == pend_disc:
-                    found = True
-                    vn = -(vx * nx[k] + vy * ny[k])
-                    if vn < 0.0:
-                        pend_seen_out = True
-                    elif pend_seen_out:
-                        colls[pend, 5] = vx
-                        colls[pend, 7] = e_beta - colls[pend, 7]
-                        pend = -1
-            if pend >= 0 and not found:
-                colls[pend, 5] = vx
-                colls[pend, 7] = e_beta - colls[pend, 7]
-                pend = -1
-        for k in range(n_prev):
-            in_contact[prev_idx[k]] = False
-        for k in range(nc):
-            in_contact[idx[k]] = True
-            prev_idx[k] = idx[k]
-        n_prev = nc
+                vn = -(vx * nx[k] + vy * ny[k])
+                if on[k]:
+                    f = fe[k] + cc[k] * vn
+                else:
+                    f = 0.0
+                    on[k] = True          # every contact starts the next step switched on
+                fx += f * nx[k]
+                fy += f * ny[k]
+                power_new += (f - fe[k]) * vn
+                e_s += es[k]
+                if ovl[k] > max_overlap[idx[k]]:
+                    bad = True
+            if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(vx)
+                    and math.isfinite(vy) and math.isfinite(fx) and math.isfinite(fy)
+                    and math.isfinite(power_new)):
+                # overflow or 0/0 (e.g. a body centre on a base centre): end unstable, on the
+                # last finite state (the step is undone)
+                x = p_x
+                y = p_y
+                vx = p_vx
+                vy = p_vy
+                fx = p_fx
+                fy = p_fy
+                e_s = p_es
+                t = p_t
+                steps -= 1
+                status = UNSTABLE
+                out_thr = -math.inf
+                continue
+            e_beta += 0.5 * dt * (power + power_new)
+            power = power_new
 
-        # ---- health and rest
-        e_k = 0.5 * mass * (vx * vx + vy * vy)
-        e_m = e_k + e_s + mass * gravity * (y - y0)
-        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(vx)
-                and math.isfinite(vy)) or bad or (e_m + e_beta - e_k0) > 0.05 * e_ref:
-            status = UNSTABLE
-        elif status == RUNNING:
-            speed = math.sqrt(vx * vx + vy * vy)
-            if speed < rest_speed and nc > 0:
-                u_left = mass * gravity * (crest_left[i] - y0)
-                u_right = mass * gravity * (crest_right[i] - y0)
-                if e_m < u_left and e_m < u_right:
-                    if slow_since < 0.0:
-                        slow_since = t
-                    elif t - slow_since >= rest_time:
-                        status = REST
+            # ---- contact bookkeeping (only when the contact list changed): impacts, primary
+            # collisions
+            same = nc == n_prev
+            if same:
+                for k in range(nc):
+                    if idx[k] != prev_idx[k]:
+                        same = False
+                        break
+            if not same:
+                for k in range(nc):
+                    j = idx[k]
+                    new = True
+                    for q in range(n_prev):
+                        if prev_idx[q] == j:
+                            new = False
+                            break
+                    if not new:
+                        continue
+                    vn = -(vx * nx[k] + vy * ny[k])
+                    if n_i < max_impacts:
+                        impacts[n_i, 0] = t
+                        impacts[n_i, 1] = x
+                        impacts[n_i, 2] = j + 1
+                        impacts[n_i, 3] = vn
+                        n_i += 1
+                    if not touched[j]:
+                        touched[j] = True
+                        if pend >= 0:      # close the previous one where it stands
+                            colls[pend, 5] = vx
+                            colls[pend, 7] = e_beta - colls[pend, 7]
+                        colls[n_c, 0] = t
+                        colls[n_c, 1] = x
+                        colls[n_c, 2] = j + 1
+                        colls[n_c, 3] = math.atan2(y, x - base_x[j])
+                        colls[n_c, 4] = vx_old
+                        colls[n_c, 6] = (0.5 * mass * (vx * vx + vy * vy) + e_s
+                                         + mass * gravity * (y - y0))
+                        colls[n_c, 7] = e_beta   # E_beta at onset; the difference later
+                        pend = n_c
+                        pend_disc = j
+                        pend_seen_out = False
+                        n_c += 1
+                for k in range(nc):
+                    prev_idx[k] = idx[k]
+                n_prev = nc
+            # end of the pending impact's impulsive phase: restitution over (δ̇ back to >= 0)
+            # or contact lost
+            if pend >= 0:
+                found = False
+                for k in range(nc):
+                    if idx[k] == pend_disc:
+                        found = True
+                        vn = -(vx * nx[k] + vy * ny[k])
+                        if vn < 0.0:
+                            pend_seen_out = True
+                        elif pend_seen_out:
+                            colls[pend, 5] = vx
+                            colls[pend, 7] = e_beta - colls[pend, 7]
+                            pend = -1
+                if pend >= 0 and not found:
+                    colls[pend, 5] = vx
+                    colls[pend, 7] = e_beta - colls[pend, 7]
+                    pend = -1
+
+            # ---- health and rest
+            v2 = vx * vx + vy * vy
+            e_k = 0.5 * mass * v2
+            e_m = e_k + e_s + mass * gravity * (y - y0)
+            if bad or (e_m + e_beta - e_k0) > growth_limit:
+                status = UNSTABLE
+            elif status == RUNNING:
+                # at rest in a trough the body leans on two discs; on a single frictionless
+                # contact it can only balance on a crest (an unstable equilibrium): not rest
+                if v2 < rest_speed2 and math.sqrt(v2) < rest_speed and nc >= 2:
+                    u_left = mass * gravity * (crest_left[i] - y0)
+                    u_right = mass * gravity * (crest_right[i] - y0)
+                    if e_m < u_left and e_m < u_right:
+                        if slow_since < 0.0:
+                            slow_since = t
+                        elif t - slow_since >= rest_time:
+                            status = REST
+                    else:
+                        slow_since = -1.0
                 else:
                     slow_since = -1.0
-            else:
-                slow_since = -1.0
-        if status != RUNNING:
-            next_out = t       # always keep the final state
+            if status != RUNNING:
+                out_thr = -math.inf       # always keep the final state
 
     if pend >= 0:
         colls[pend, 5] = vx

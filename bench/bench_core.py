@@ -1,0 +1,175 @@
+"""Core DEM kernel throughput (issue 2): steps per second on one core, before/after, and cost per
+step against the number of base discs.
+
+    .venv/bin/python bench/bench_core.py [--repeats 7] [--quick]
+
+Writes ``bench/results/core.json`` and ``bench/results/core.md``.
+
+- *before* is the kernel as first committed (commit 6139786, read from git history into a
+  temporary module, see :func:`baseline_kernel`), *after* is
+  ``bumpsim.dem``; both run the same arguments interleaved, and their outputs are checked to be
+  bitwise identical.
+- cost per step for 100, 10⁴ and 10⁶ base discs (the validation scene on a longer row): the
+  kernel only (the scene's and ``dem_arrays``' O(N) set-up in Python is reported beside it).
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from _common import (bumpsim, interleaved, kernel_args, machine, md_table, same_output,
+                     write_json, write_text)
+from bumpsim import dem
+
+SCENES = {
+    "validation (β=0.5, v0=0.5)": {},
+    "β=0.9": {"contact": {"damping": 0.9}},
+    "no_tension": {"contact": {"dashpot": "no_tension"}},
+    "mixed seed 1 (β=0.9, disc 21)": {"surface": {"kind": "mixed", "count": 120, "seed": 1},
+                                      "start": {"disc": 21, "disc_policy": "next_on_envelope"},
+                                      "contact": {"damping": 0.9}},
+}
+
+
+BASELINE_COMMIT = "6139786"
+
+
+def baseline_kernel():
+    """The DEM kernel as first committed, loaded from git history (no copy kept in the tree).
+
+    Compiled without numba's cache: its callees live in another module (STACK.md)."""
+    import importlib.util
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    src = subprocess.run(["git", "show", f"{BASELINE_COMMIT}:bumpsim/dem.py"], cwd=root,
+                         check=True, capture_output=True, text=True).stdout
+    src = src.replace("cache=True", "cache=False").replace("from .contact", "from bumpsim.contact")
+    src = src.replace("from .trajectory", "from bumpsim.trajectory")
+    path = Path(tempfile.mkdtemp()) / "baseline_dem_v0.py"
+    path.write_text(src)
+    spec = importlib.util.spec_from_file_location("baseline_dem_v0", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def before_after(repeats):
+    v0 = baseline_kernel()
+
+    rows = []
+    for name, cfg in SCENES.items():
+        scene = bumpsim.load_scene(cfg)
+        args = kernel_args(scene)
+        old, new = interleaved([v0.run_disc, dem.run_disc], args, repeats)
+        steps = int(new["out"][7])
+        rec = {"scene": name, "steps": steps, "identical": same_output(old["out"], new["out"])}
+        for tag, r in (("before", old), ("after", new)):
+            rec[f"{tag}_wall_median_s"] = float(np.median(r["wall"]))
+            rec[f"{tag}_cpu_median_s"] = float(np.median(r["cpu"]))
+            rec[f"{tag}_steps_per_s_wall"] = steps / float(np.median(r["wall"]))
+            rec[f"{tag}_steps_per_s_cpu"] = steps / float(np.median(r["cpu"]))
+        rec["speedup_wall"] = float(np.median(np.array(old["wall"]) / np.array(new["wall"])))
+        rec["speedup_cpu"] = float(np.median(np.array(old["cpu"]) / np.array(new["cpu"])))
+        rows.append(rec)
+        print(f"{name:32s} before {rec['before_steps_per_s_cpu']:.3g}/s  after "
+              f"{rec['after_steps_per_s_cpu']:.3g}/s  x{rec['speedup_cpu']:.2f}  identical="
+              f"{rec['identical']}", flush=True)
+    return rows
+
+
+def substrate_scaling(repeats, counts):
+    """Kernel cost per step for each substrate length; the lengths are run interleaved (round
+    robin) so that machine load hits them alike."""
+    v0 = baseline_kernel()
+
+    cases = []
+    for n in counts:
+        t0 = time.perf_counter()
+        scene = bumpsim.load_scene({"surface": {"count": int(n)}})
+        t_scene = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        args = kernel_args(scene)
+        t_arrays = time.perf_counter() - t0
+        cases.append({"n": int(n), "args": args, "t_scene": t_scene, "t_arrays": t_arrays,
+                      "cpu": [], "wall": [], "cpu0": [],
+                      "out": dem.run_disc(*args), "out0": v0.run_disc(*args)})
+    for _ in range(repeats):
+        for c in cases:
+            t0, c0 = time.perf_counter(), time.thread_time()
+            c["out"] = dem.run_disc(*c["args"])
+            c["cpu"].append(time.thread_time() - c0)
+            c["wall"].append(time.perf_counter() - t0)
+    for _ in range(max(2, repeats // 2)):
+        for c in cases:
+            c0 = time.thread_time()
+            v0.run_disc(*c["args"])
+            c["cpu0"].append(time.thread_time() - c0)
+    rows = []
+    ref = cases[0]["out"]
+    for c in cases:
+        out = c["out"]
+        steps = int(out[7])
+        rec = {"base_discs": c["n"], "steps": steps,
+               "ns_per_step_cpu": 1e9 * float(np.median(c["cpu"])) / steps,
+               "ns_per_step_wall": 1e9 * float(np.median(c["wall"])) / steps,
+               "before_ns_per_step_cpu": 1e9 * float(np.median(c["cpu0"])) / steps,
+               "setup_load_scene_s": c["t_scene"], "setup_dem_arrays_s": c["t_arrays"],
+               "same_result_as_smallest": bool(np.array_equal(out[0][:out[1]],
+                                                              ref[0][:ref[1]]))}
+        rows.append(rec)
+        print(f"N={c['n']:>8d}  {rec['ns_per_step_cpu']:.1f} ns/step (before "
+              f"{rec['before_ns_per_step_cpu']:.1f})  Python set-up "
+              f"{c['t_scene'] + c['t_arrays']:.3f} s", flush=True)
+    base = rows[0]["ns_per_step_cpu"]
+    for r in rows:
+        r["cost_ratio_to_smallest"] = r["ns_per_step_cpu"] / base
+    return rows
+
+
+def markdown(res) -> str:
+    m = res["machine"]
+    out = [f"# Core kernel benchmark\n\n{m['cpu']}, {m['logical_cpus']} logical CPUs, load "
+           f"average at start {m['load_average'][0]:.2f}; numba {m['numba']}, numpy "
+           f"{m['numpy']}; {res['repeats']} interleaved repeats, medians. CPU = thread CPU "
+           f"time (not descheduling-sensitive), wall = elapsed.\n",
+           "## Steps per second, before/after (one core)\n"]
+    rows = [(r["scene"], f"{r['steps']:,}", f"{r['before_steps_per_s_cpu']:.3g}",
+             f"{r['after_steps_per_s_cpu']:.3g}", f"{r['speedup_cpu']:.2f}",
+             f"{r['before_steps_per_s_wall']:.3g}", f"{r['after_steps_per_s_wall']:.3g}",
+             "yes" if r["identical"] else "NO") for r in res["before_after"]]
+    out.append(md_table(["scene", "steps", "before /s (CPU)", "after /s (CPU)", "speed-up",
+                         "before /s (wall)", "after /s (wall)", "bitwise identical"], rows))
+    out.append("\n## Cost per step against substrate length (validation scene)\n")
+    rows = [(f"{r['base_discs']:,}", f"{r['ns_per_step_cpu']:.1f}",
+             f"{r['cost_ratio_to_smallest']:.3f}", f"{r['before_ns_per_step_cpu']:.1f}",
+             f"{r['setup_load_scene_s'] + r['setup_dem_arrays_s']:.3f}",
+             "yes" if r["same_result_as_smallest"] else "NO") for r in res["scaling"]]
+    out.append(md_table(["base discs", "ns/step (CPU)", "ratio to 100", "before ns/step",
+                         "Python set-up (s)", "same result"], rows))
+    return "\n".join(out)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--repeats", type=int, default=7)
+    p.add_argument("--quick", action="store_true", help="3 repeats, N up to 10^5")
+    a = p.parse_args(argv)
+    repeats = 3 if a.quick else a.repeats
+    counts = [100, 10_000, 100_000] if a.quick else [100, 10_000, 1_000_000]
+    res = {"machine": machine(), "repeats": repeats}
+    res["before_after"] = before_after(repeats)
+    res["scaling"] = substrate_scaling(repeats, counts)
+    res["machine"]["load_average_end"] = list(__import__("os").getloadavg())
+    write_json(res, "core.json")
+    path = write_text(markdown(res), "core.md")
+    print(f"wrote {path}")
+    return res
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,287 @@
+"""Work–precision of the solvers (issue 7, SPEC §7): error against wall time.
+
+    .venv/bin/python bench/work_precision.py [--quick]
+    .venv/bin/python bench/work_precision.py --plot-only [--nc F.nc --png F.png]   # redraw
+
+Scenes: the validation scene (uniform touching 0.05 m discs, β = 0.5, v0 = 0.5 m/s) and one mixed
+surface (the mixed experiment's settings: seed 2019, sample 4, 80 discs, start on disc 21,
+β = 0.9, v0 = 0.5 m/s; sample 4 is the first of that seed that travels over more than a few
+discs).
+
+Methods and references
+- ``dem`` at Δt = 1e-4 … 1e-7 s and at the ``dt: auto`` default; reference: a converged DEM run
+  at ``DT_REF`` = 2.5e-8 s (its own error is estimated from a second run at 2·DT_REF,
+  Richardson: |ref(2Δt) − ref(Δt)|/3, and written to the file).
+- ``paper`` (the paper's time-stepped rigid algorithm) at Δt = 1e-3 … 1e-6 s, and ``event``
+  (exact event-driven rigid solver); reference: ``event`` with the same restitution
+  (``kawaguchi``). The paper's algorithm ends at the first turning point while sliding, so its
+  S_stop is compared with the event solver's ``x_first_turn``.
+- the distance between the converged DEM and ``event`` with ``restitution: matched`` is recorded
+  as the *model* difference (not a numerical error: it shrinks only as the stiffness grows).
+
+Errors: ``err_S_stop = |S_stop − S_stop_ref|`` (m); ``rms_vx`` = RMS over S of
+``v_x(S) − v_x,ref(S)`` (m/s), both curves taken at *first passage* (the samples where S exceeds
+its running maximum, i.e. the forward sweep of Fig. 7; the rocking in the last trough is left out)
+and linearly interpolated on 20 000 points of [0, min(max S, max S_ref)], from samples every
+2e-5 s (the interpolation floor is then ~1e-7 m/s); ``energy_residual`` = the run's
+``max |E_t − E_t(0)| / E_k(0)``. Wall time = time in the solver (kernel) of a second run with
+the default output (every 1e-3 s), median of 3 runs when a run is shorter than 1 s.
+
+Writes ``bench/results/work_precision.nc``, ``work_precision.png`` (see
+:func:`plot_work_precision`, usable by a workflow rule), ``work_precision.md``.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from _common import RESULTS, bumpsim, machine, md_table, write_text
+
+DT_REF = 2.5e-8
+DEM_DTS = [1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7, 1e-7]
+PAPER_DTS = [1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6]
+OUTPUT_EVERY = 2e-5        # dense samples for the error measures
+TIMED_OUTPUT_EVERY = 1e-3  # the default, for the timed runs
+
+SCENES = {
+    "validation": {"contact": {"damping": 0.5}, "start": {"vx": 0.5}},
+    "mixed": {"surface": {"kind": "mixed", "count": 80, "seed": 2019, "sample": 4,
+                          "radius_mean": 0.04, "radius_sd": 0.01, "gap_mean": 0.02,
+                          "gap_sd": 0.0065},
+              "start": {"disc": 21, "disc_policy": "next_on_envelope", "vx": 0.5},
+              "contact": {"damping": 0.9}},
+}
+
+
+def _cfg(base, solver, output_every=OUTPUT_EVERY):
+    cfg = {k: dict(v) for k, v in base.items()}
+    cfg["solver"] = {"t_max": 60.0, "output_every": output_every, **solver}
+    return cfg
+
+
+def run_timed(base, solver, repeats=3):
+    """Run a scene twice over: with dense output (for the errors) and with the default output
+    (for the wall time = the solver's own, median of ``repeats`` if a run is < 1 s). The output
+    does not feed back into the dynamics; the two runs agree."""
+    ds = bumpsim.run(_cfg(base, solver))
+    timed = _cfg(base, solver, TIMED_OUTPUT_EVERY)
+    walls = [float(bumpsim.run(timed).attrs["wall_seconds"])]
+    if walls[0] < 1.0:
+        for _ in range(repeats - 1):
+            walls.append(float(bumpsim.run(timed).attrs["wall_seconds"]))
+    return ds, float(np.median(walls))
+
+
+def first_passage(S, vx):
+    """The forward sweep of a trajectory: samples where S exceeds its running maximum."""
+    S = np.asarray(S)
+    vx = np.asarray(vx)
+    keep = np.ones(len(S), dtype=bool)
+    if len(S) > 1:
+        prev_max = np.maximum.accumulate(S)[:-1]
+        keep[1:] = S[1:] > prev_max
+    return S[keep], vx[keep]
+
+
+def rms_vx(ds, ref_curve, n=20000):
+    """RMS of v_x(S) − v_x,ref(S) over the common forward range (first passage)."""
+    s, v = first_passage(ds["S"].values, ds["vx"].values)
+    s_ref, v_ref = ref_curve
+    hi = min(s.max(), s_ref.max())
+    if hi <= 0:
+        return float("nan")
+    grid = np.linspace(0.0, hi, n)
+    return float(np.sqrt(np.mean((np.interp(grid, s, v) - np.interp(grid, s_ref, v_ref)) ** 2)))
+
+
+def record(rows, scene, method, dt, ds, wall, ref_name, ref_S, ref_curve, S_key="S_stop"):
+    S = float(ds.attrs["S_stop"])
+    rows.append({"scene": scene, "method": method, "dt": dt, "wall_seconds": wall,
+                 "steps": int(ds.attrs["steps"]), "status": ds.attrs["status"], "S_stop": S,
+                 "err_S_stop": abs(S - ref_S), "rms_vx": rms_vx(ds, ref_curve),
+                 "energy_residual": float(ds.attrs["energy_residual"]), "reference": ref_name})
+    r = rows[-1]
+    print(f"  {scene:10s} {method:6s} dt={dt:9.3g} wall={wall:8.4f}s S={S:.9f} "
+          f"errS={r['err_S_stop']:.2e} rms_vx={r['rms_vx']:.2e} eres={r['energy_residual']:.2e} "
+          f"{r['status']}", flush=True)
+
+
+def measure(quick=False):
+    dem_dts = [1e-4, 1e-5, 1e-6] if quick else DEM_DTS
+    paper_dts = [1e-3, 1e-4, 1e-5] if quick else PAPER_DTS
+    dt_ref = 2.5e-7 if quick else DT_REF
+    bumpsim.run(_cfg(SCENES["validation"], {"dt": 1e-4}))          # JIT warm-up
+    bumpsim.run(_cfg(SCENES["validation"], {"method": "paper"}))
+    rows, refs = [], {}
+    for scene, base in SCENES.items():
+        print(f"{scene}: DEM reference at dt = {dt_ref:g} s", flush=True)
+        t0 = time.perf_counter()
+        ref = bumpsim.run(_cfg(base, {"dt": dt_ref}))
+        ref2 = bumpsim.run(_cfg(base, {"dt": 2 * dt_ref}))
+        curve = first_passage(ref["S"].values, ref["vx"].values)
+        ref_S = float(ref.attrs["S_stop"])
+        info = {"dt_ref": dt_ref, "S_stop_ref": ref_S, "status_ref": ref.attrs["status"],
+                "wall_ref": float(ref.attrs["wall_seconds"]),
+                "ref_err_S_stop_richardson": abs(float(ref2.attrs["S_stop"]) - ref_S) / 3,
+                "ref_rms_vx_richardson": rms_vx(ref2, curve) / 3,
+                "ref_energy_residual": float(ref.attrs["energy_residual"])}
+        print(f"  reference done in {time.perf_counter() - t0:.0f} s: {info}", flush=True)
+        auto = bumpsim.load_scene(_cfg(base, {})).time_step()
+        for dt in dem_dts + [auto]:
+            ds, wall = run_timed(base, {"dt": dt})
+            record(rows, scene, "dem_auto" if dt == auto else "dem", dt, ds, wall,
+                   f"dem dt={dt_ref:g}", ref_S, curve)
+        # rigid: event (kawaguchi) is the reference of paper
+        ev, wall_ev = run_timed(base, {"method": "event"})
+        ev_curve = first_passage(ev["S"].values, ev["vx"].values)
+        ev_turn = float(ev.attrs["x_first_turn"]) - float(ev.attrs["x_start"])
+        record(rows, scene, "event", float("nan"), ev, wall_ev, "event (itself)",
+               float(ev.attrs["S_stop"]), ev_curve)
+        for dt in paper_dts:
+            ds, wall = run_timed(base, {"method": "paper", "paper_dt": dt})
+            record(rows, scene, "paper", dt, ds, wall, "event x_first_turn", ev_turn, ev_curve)
+        # model difference: converged DEM against event with matched restitution
+        evm = bumpsim.run(_cfg(base, {"method": "event", "restitution": "matched"}))
+        evm_curve = first_passage(evm["S"].values, evm["vx"].values)
+        info.update({"event_S_stop": float(ev.attrs["S_stop"]), "event_x_first_turn_S": ev_turn,
+                     "event_matched_S_stop": float(evm.attrs["S_stop"]),
+                     "model_diff_S_stop_dem_vs_event_matched":
+                         abs(ref_S - float(evm.attrs["S_stop"])),
+                     "model_diff_rms_vx_dem_vs_event_matched": rms_vx(ref, evm_curve),
+                     "dt_auto": auto})
+        refs[scene] = info
+    return rows, refs
+
+
+def to_dataset(rows, refs, meta):
+    import xarray as xr
+
+    units = {"dt": ("s", "time step (NaN: event-driven)"),
+             "wall_seconds": ("s", "wall time in the solver (median of 3 if < 1 s)"),
+             "steps": ("1", "time steps (dem, paper) or events (event)"),
+             "S_stop": ("m", "final displacement from the start"),
+             "err_S_stop": ("m", "|S_stop - S_stop of the reference|"),
+             "rms_vx": ("m s-1", "RMS of v_x(S) - v_x,ref(S), first passage, common S range"),
+             "energy_residual": ("1", "max |E_t - E_t(0)| / E_k(0) of the run")}
+    data = {}
+    for key in ("scene", "method", "status", "reference"):
+        data[key] = xr.Variable("run", np.array([r[key] for r in rows], dtype=object),
+                                attrs={"long_name": key})
+    for key, (u, ln) in units.items():
+        dtype = np.int64 if key == "steps" else np.float64
+        data[key] = xr.Variable("run", np.array([r[key] for r in rows], dtype=dtype),
+                                attrs={"units": u, "long_name": ln})
+    ds = xr.Dataset(data)
+    ds.attrs["title"] = "bumpsim work-precision benchmark (bench/work_precision.py)"
+    ds.attrs["description"] = __doc__
+    for scene, info in refs.items():
+        for k, v in info.items():
+            ds.attrs[f"{scene}_{k}"] = v
+    for k, v in meta.items():
+        ds.attrs[f"machine_{k}"] = str(v)
+    return ds
+
+
+def plot_work_precision(nc_path, png_path):
+    """Draw the work–precision figure from ``work_precision.nc``: one row per scene, columns
+    |ΔS_stop|, RMS Δv_x(S), energy residual against wall time (log–log); DEM points labelled by
+    Δt, the ``dt: auto`` default starred, ``event`` as a vertical line (its wall time), the DEM–
+    event model difference as a dashed horizontal line."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import xarray as xr
+
+    with xr.open_dataset(nc_path) as ds:
+        ds = ds.load()
+    scenes = list(dict.fromkeys(ds["scene"].values.tolist()))
+    cols = [("err_S_stop", "|S_stop − S_ref| (m)", "model_diff_S_stop_dem_vs_event_matched"),
+            ("rms_vx", "RMS v_x(S) error (m/s)", "model_diff_rms_vx_dem_vs_event_matched"),
+            ("energy_residual", "energy residual (rel.)", None)]
+    fig, axes = plt.subplots(len(scenes), 3, figsize=(14, 4.2 * len(scenes)), squeeze=False)
+    floor = 1e-16
+    for i, scene in enumerate(scenes):
+        sel = ds["scene"].values == scene
+        for j, (var, label, model_key) in enumerate(cols):
+            ax = axes[i, j]
+            for method, style in (("dem", "o-"), ("paper", "s-")):
+                m = sel & (ds["method"].values == method)
+                if m.any():
+                    x = ds["wall_seconds"].values[m]
+                    y = np.maximum(ds[var].values[m], floor)
+                    ax.loglog(x, y, style, label=method)
+                    if method == "dem":
+                        for xx, yy, dt in zip(x, y, ds["dt"].values[m]):
+                            ax.annotate(f"{dt:.0e}", (xx, yy), fontsize=7,
+                                        textcoords="offset points", xytext=(3, 3))
+            m = sel & (ds["method"].values == "dem_auto")
+            if m.any():
+                ax.loglog(ds["wall_seconds"].values[m], np.maximum(ds[var].values[m], floor),
+                          "k*", ms=12, label="dem, dt: auto (default)")
+            m = sel & (ds["method"].values == "event")
+            if m.any():
+                ax.axvline(float(ds["wall_seconds"].values[m][0]), color="C2", ls=":",
+                           label="event (reference of paper)")
+            if model_key and f"{scene}_{model_key}" in ds.attrs:
+                v = float(ds.attrs[f"{scene}_{model_key}"])
+                if v > 0:
+                    ax.axhline(v, color="C3", ls="--", lw=1,
+                               label="DEM vs event (matched e): model difference")
+            ax.set_xlabel("wall time in solver (s)")
+            ax.set_ylabel(label)
+            ax.set_title(f"{scene}: {label.split(' (')[0]}")
+            ax.grid(True, which="both", alpha=0.3)
+            if i == 0 and j == 0:
+                ax.legend(fontsize=7)
+    fig.suptitle("Work–precision: DEM against converged DEM (Δt = "
+                 f"{float(ds.attrs.get('validation_dt_ref', DT_REF)):g} s), paper against event "
+                 f"(values below {floor:g} drawn at {floor:g})")
+    fig.tight_layout()
+    fig.savefig(png_path, dpi=120)
+    plt.close(fig)
+    return png_path
+
+
+def markdown(rows, refs) -> str:
+    out = ["# Work–precision (bench/work_precision.py)\n"]
+    for scene, info in refs.items():
+        out.append(f"\n## {scene}\n\nDEM reference Δt = {info['dt_ref']:g} s: S_stop = "
+                   f"{info['S_stop_ref']:.9f} m (its own error, Richardson: S "
+                   f"{info['ref_err_S_stop_richardson']:.1e} m, v_x "
+                   f"{info['ref_rms_vx_richardson']:.1e} m/s); event S_stop = "
+                   f"{info['event_S_stop']:.6f} m; model difference DEM vs event (matched e): "
+                   f"ΔS_stop = {info['model_diff_S_stop_dem_vs_event_matched']:.3g} m, RMS Δv_x "
+                   f"= {info['model_diff_rms_vx_dem_vs_event_matched']:.3g} m/s. "
+                   f"`dt: auto` = {info['dt_auto']:.3g} s.\n")
+        table = [(r["method"], f"{r['dt']:.3g}", f"{r['wall_seconds']:.4g}", f"{r['steps']:,}",
+                  f"{r['err_S_stop']:.2e}", f"{r['rms_vx']:.2e}", f"{r['energy_residual']:.2e}",
+                  r["status"]) for r in rows if r["scene"] == scene]
+        out.append(md_table(["method", "Δt (s)", "wall (s)", "steps", "error S_stop (m)",
+                             "RMS Δv_x (m/s)", "energy residual", "status"], table))
+    return "\n".join(out)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quick", action="store_true", help="3 Δt per method, coarse reference")
+    p.add_argument("--plot-only", action="store_true",
+                   help="only redraw the figure from the NetCDF (e.g. in a workflow rule)")
+    p.add_argument("--nc", default=str(RESULTS / "work_precision.nc"))
+    p.add_argument("--png", default=str(RESULTS / "work_precision.png"))
+    a = p.parse_args(argv)
+    nc, png = a.nc, a.png
+    if not a.plot_only:
+        from bumpsim.result import write_netcdf
+
+        rows, refs = measure(a.quick)
+        ds = to_dataset(rows, refs, machine())
+        write_netcdf(ds, nc)
+        write_text(markdown(rows, refs), "work_precision.md")
+    plot_work_precision(nc, png)
+    print(f"wrote {nc}, {png}")
+
+
+if __name__ == "__main__":
+    main()
