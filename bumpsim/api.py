@@ -5,7 +5,7 @@ import time
 
 import numpy as np
 
-from . import dem, surfaces
+from . import dem
 from .contact import DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES
 from .scene import Scene, load_scene
 from .trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS, STATUS_NAMES,
@@ -19,7 +19,7 @@ def dem_arrays(scene: Scene) -> dict:
     """The per-disc arrays the DEM kernel needs, derived once from the scene."""
     reach = scene.body_radius + scene.base_r
     lo, hi = dem.reach_ranges(scene.base_x, reach)
-    on_env = surfaces.tops_on_envelope(scene.base_x, scene.base_r, scene.body_radius)
+    on_env = scene.on_envelope
     crest_l, crest_r = dem.crest_heights(scene.base_x, reach, on_env)
     return dict(base_x=scene.base_x, reach=reach, stiffness=scene.stiffness(),
                 damp=scene.damping_factor(),

@@ -564,7 +564,7 @@ def time_step(scene) -> float:
 
 def clump_arrays(scene) -> dict:
     """The flat arrays :func:`run_clump` needs, derived once from the scene."""
-    from . import dem, surfaces
+    from . import dem
     from .clumps import base_discs, probe_steps
     from .contact import hertz_coefficient
 
@@ -587,7 +587,7 @@ def clump_arrays(scene) -> dict:
         crest_l = crest_r = np.full(len(scene.base_x), np.inf)
     else:
         # a disc on discs: dem.py's test (energy below the nearest crests on both sides)
-        on_env = surfaces.tops_on_envelope(scene.base_x, scene.base_r, scene.body_radius)
+        on_env = scene.on_envelope
         crest_l, crest_r = dem.crest_heights(scene.base_x, body.r[0] + scene.base_r, on_env)
     probe_x, probe_th = probe_steps(body, scene.base_r)
     return dict(cx=np.ascontiguousarray(scene.base_x, dtype=float), creach=creach,

@@ -115,10 +115,13 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
     e_t = ds["E_t"].values
     e_k0 = 0.5 * scene.body_mass * (scene.vx0 ** 2 + scene.vy0 ** 2)
     dev = float(np.max(np.abs(e_t - e_t[0]))) if len(e_t) else 0.0
-    if e_k0 > 0:
+    # relative to E_k(0) (SPEC §8.2) unless E_k(0) is negligible against the potential energy
+    # the body can exchange (m g y0): then a ratio would be meaningless (v0 = 1e-6 gives 1e5)
+    if e_k0 > 0 and e_k0 >= 1e-9 * scene.body_mass * scene.gravity * scene.y0:
         residual, residual_kind = dev / e_k0, "relative to the initial kinetic energy"
     else:
-        residual, residual_kind = dev, "absolute (J): the initial kinetic energy is zero"
+        residual, residual_kind = dev, ("absolute (J): the initial kinetic energy is zero or "
+                                        "below 1e-9 m g y0")
     x_end = float(s["x"][-1])
     k = int(np.searchsorted(scene.base_x, x_end, side="right"))  # x_k <= x < x_{k+1}, 1-based
     attrs = {

@@ -141,6 +141,8 @@ class Scene:
     base_clump: object = None   #: base clump template, area-equivalent radius 1 (None: discs)
     start_trough: int = 0       #: 1-based trough k of a trough start (0: start on a disc top)
     theta0: float = 0.0         #: initial angle of a clump body (rad, anticlockwise)
+    #: per base disc: is the top of its centroid circle on the centroid profile? (computed once)
+    on_envelope: np.ndarray = None
 
     @property
     def uses_clump_kernel(self) -> bool:
@@ -392,6 +394,29 @@ def _make_clump(section: dict, radius: float):
                       math.radians(section.get("phase", 90.0)))
 
 
+def _start_disc(start: dict, base_x, radii, r: float) -> tuple[int, np.ndarray]:
+    """0-based start disc from ``start.disc``/``start.disc_policy`` (SPEC §1, §4), and the
+    per-disc "top on the centroid envelope" flags it was checked against."""
+    n = len(radii)
+    start_index = int(start["disc"]) - 1
+    if start_index >= n:
+        raise SceneError(f"start.disc = {start['disc']}: the surface has only {n} base discs")
+    on_env = surfaces.tops_on_envelope(base_x, radii, r)
+    if not on_env[start_index]:
+        if start["disc_policy"] == "next_on_envelope":
+            later = np.nonzero(on_env[start_index:])[0]
+            if len(later) == 0:
+                raise SceneError(f"start.disc = {start['disc']}: no base disc from there on has "
+                                 "its top on the envelope")
+            start_index += int(later[0])
+        else:
+            raise SceneError(
+                f"start.disc = {start['disc']}: its top is covered by a larger neighbour (not on "
+                "the centroid envelope); pick another disc or set start.disc_policy: "
+                "next_on_envelope")
+    return start_index, on_env
+
+
 def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> Scene:
     body, surf, start = config["body"], config["surface"], config["start"]
     radii, gaps = _resolve_surface(surf, base_dir)
@@ -419,22 +444,7 @@ def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> S
         raise SceneError("start.settle is only used with start.trough")
     if trough is not None or body_kind is not None or base_kind not in (None, "A"):
         return _resolve_clump_scene(config, base_x, radii, body_kind, base_kind, given_disc)
-    start_index = int(start["disc"]) - 1
-    if start_index >= n:
-        raise SceneError(f"start.disc = {start['disc']}: the surface has only {n} base discs")
-    on_env = surfaces.tops_on_envelope(base_x, radii, r)
-    if not on_env[start_index]:
-        if start["disc_policy"] == "next_on_envelope":
-            later = np.nonzero(on_env[start_index:])[0]
-            if len(later) == 0:
-                raise SceneError(f"start.disc = {start['disc']}: no base disc from there on has "
-                                 "its top on the envelope")
-            start_index += int(later[0])
-        else:
-            raise SceneError(
-                f"start.disc = {start['disc']}: its top is covered by a larger neighbour (not on "
-                "the centroid envelope); pick another disc or set start.disc_policy: "
-                "next_on_envelope")
+    start_index, on_env = _start_disc(start, base_x, radii, r)
     rho_s = float(surf["density"])
     scene = Scene(
         config=config,
@@ -447,6 +457,7 @@ def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> S
         x0=float(base_x[start_index]),
         y0=r + float(radii[start_index]),
         vx0=float(start["vx"]),
+        on_envelope=on_env,
     )
     if scene.solver["dt"] != "auto" and scene.solver["method"] == "dem":
         limit = scene.stable_time_step()
@@ -474,6 +485,7 @@ def _resolve_clump_scene(config: dict, base_x, radii, body_kind, base_kind,
     base_clump = _make_clump(surf, 1.0) if base_kind not in (None, "A") else None
     shape = body_clump if body_clump is not None else clumps.make_clump("A", r)
     trough = start.get("trough")
+    on_env = None
     if trough is not None:
         if given_disc:
             raise SceneError(f"start.trough = {trough} and start.disc = {start['disc']} are "
@@ -485,18 +497,8 @@ def _resolve_clump_scene(config: dict, base_x, radii, body_kind, base_kind,
         start_index = trough - 1
         x0 = 0.5 * (float(base_x[trough - 1]) + float(base_x[trough]))
     else:
-        start_index = int(start["disc"]) - 1
-        if start_index >= n:
-            raise SceneError(f"start.disc = {start['disc']}: the surface has only {n} base discs")
         # the envelope rule of the disc scene, with the area-equivalent radii
-        on_env = surfaces.tops_on_envelope(base_x, radii, r)
-        if not on_env[start_index]:
-            later = np.nonzero(on_env[start_index:])[0]
-            if start["disc_policy"] != "next_on_envelope" or len(later) == 0:
-                raise SceneError(f"start.disc = {start['disc']}: its top is covered by a larger "
-                                 "neighbour (not on the centroid envelope); pick another disc or "
-                                 "set start.disc_policy: next_on_envelope")
-            start_index += int(later[0])
+        start_index, on_env = _start_disc(start, base_x, radii, r)
         x0 = float(base_x[start_index])
     theta0 = 0.0      # the clump as built (docs/clumps.md); settling is done by the kernel
     y0 = clumps.start_height(shape, theta0, x0, base_x, radii, base_clump)
@@ -518,6 +520,8 @@ def _resolve_clump_scene(config: dict, base_x, radii, body_kind, base_kind,
         base_clump=base_clump,
         start_trough=int(trough or 0),
         theta0=theta0,
+        on_envelope=(on_env if on_env is not None
+                     else surfaces.tops_on_envelope(base_x, radii, r)),
     )
     if scene.solver["dt"] != "auto":
         limit = scene.stable_time_step()

@@ -222,15 +222,13 @@ def test_output_buffer_does_not_scale_with_t_max():
     assert ds.sizes["time"] <= ds.attrs["steps"] * ds.attrs["dt"] / 1e-4 + 3
 
 
-@pytest.mark.xfail(reason="result.py normalises energy_residual by E_k(0): v0 = 7.8e-157 gives "
-                          "inf (reported to the lead; the kernel's own numbers are finite)",
-                   strict=False)
 def test_energy_residual_finite_for_tiny_v0():
     ds = bumpsim.run({"body": {"radius": 0.5}, "start": {"vx": 7.8e-157},
                       "contact": {"law": "linear", "stiffness": 1e5, "damping": 0.0},
                       "surface": {"radius": 0.0625, "count": 10},
                       "solver": {"dt_safety": 0.02, "t_max": 1.0}})
     assert math.isfinite(ds.attrs["energy_residual"])
+    assert ds.attrs["energy_residual_kind"].startswith("absolute")
 
 
 # ------------------------------------------------------------------------ random valid scenes
