@@ -41,6 +41,7 @@ import math
 import numba
 import numpy as np
 
+from .dem import _closing_kick as _kick2  # the disc's 2x2 closing kick, shared
 from .contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
 from .trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
 
@@ -147,26 +148,6 @@ def _at_local_min(x, th, rotate, probe_x, probe_th, i, lo, hi, cx, creach, cboun
             if hh < h0:
                 return False
     return True
-
-
-@numba.njit(cache=True)
-def _kick2(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2):
-    """dem.py's closing kick: solve (I + h C) v = v_half + h F_e − g Δt/2, h = Δt/(2m)."""
-    axx = 1.0
-    axy = 0.0
-    ayy = 1.0
-    bx = vhx
-    by = vhy - gdt2
-    for k in range(nc):
-        if on[k]:
-            hc = h * cc[k]
-            axx += hc * nx[k] * nx[k]
-            axy += hc * nx[k] * ny[k]
-            ayy += hc * ny[k] * ny[k]
-            bx += h * fe[k] * nx[k]
-            by += h * fe[k] * ny[k]
-    det = axx * ayy - axy * axy
-    return (ayy * bx - axy * by) / det, (axx * by - axy * bx) / det
 
 
 @numba.njit(cache=True)

@@ -23,12 +23,12 @@ Positions are stored as float32 by rerun: a recording is for looking, NetCDF is 
 """
 from __future__ import annotations
 
-import os
 import re
-import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from .result import atomic_output
 
 #: timeline of all time-varying data (a duration: simulated seconds)
 TIMELINE = "sim_time"
@@ -187,17 +187,8 @@ def record(datasets, path, fps: float | None = 60.0, application_id: str = "bump
         cases.append((str(name), ent, ds))
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    os.close(fd)
-    try:
+    with atomic_output(path) as tmp:
         _write(cases, tmp, fps, plot_fps, float(force_scale), application_id, recording_id)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
     return path
 
 

@@ -6,6 +6,7 @@ versions.
 """
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
 import tempfile
@@ -153,23 +154,32 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
     return ds
 
 
-def write_netcdf(ds: xr.Dataset, path) -> Path:
-    """Write ``ds`` to ``path`` atomically (temp file in the same folder, then rename), with
-    zlib compression on every variable. An interrupted write leaves no partial file."""
+@contextlib.contextmanager
+def atomic_output(path):
+    """Yield a temporary path in ``path``'s folder; on success it is renamed to ``path`` (mode
+    0644), on any error it is removed. Every file bumpsim writes goes through this, so an
+    interrupted write never leaves a partial file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    enc = {name: {"zlib": True, "complevel": 4, "shuffle": True} for name in ds.variables}
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
-        ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)
+        yield tmp
         os.chmod(tmp, 0o644)
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
-    return path
+
+
+def write_netcdf(ds: xr.Dataset, path) -> Path:
+    """Write ``ds`` to ``path`` atomically (:func:`atomic_output`), with zlib compression on
+    every variable."""
+    enc = {name: {"zlib": True, "complevel": 4, "shuffle": True} for name in ds.variables}
+    with atomic_output(path) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)
+    return Path(path)
 
 
 def open_result(path) -> xr.Dataset:
