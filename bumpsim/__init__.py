@@ -20,12 +20,17 @@ from pathlib import Path
 __version__ = "0.1.0"
 
 
+#: modules without jitted code whose constants the kernels compile in
+_KERNEL_CONSTANT_MODULES = ("trajectory.py",)
+
+
 def _set_numba_cache_dir() -> None:
     """Key numba's on-disk cache on a hash of every kernel source file.
 
     numba's ``cache=True`` does not notice when a jitted callee in *another* module changes
-    (STACK.md); hashing all kernel sources into the cache directory name makes any edit start a
-    fresh cache. A user-set ``NUMBA_CACHE_DIR`` is respected (and then this guard is off).
+    (STACK.md); hashing every kernel source (any module that uses ``numba.njit``, plus
+    :data:`_KERNEL_CONSTANT_MODULES`) into the cache directory name makes any kernel edit start
+    a fresh cache. A user-set ``NUMBA_CACHE_DIR`` is respected (and then this guard is off).
     Must run before numba is imported.
     """
     if "NUMBA_CACHE_DIR" in os.environ:
@@ -33,8 +38,12 @@ def _set_numba_cache_dir() -> None:
     here = Path(__file__).parent
     digest = hashlib.sha256()
     for src in sorted(here.glob("*.py")):
-        digest.update(src.name.encode())
-        digest.update(src.read_bytes())
+        text = src.read_bytes()
+        # kernel modules (they define jitted functions) and the constants they compile in;
+        # editing plotting or workflow code does not force a recompile
+        if b"numba.njit" in text or src.name in _KERNEL_CONSTANT_MODULES:
+            digest.update(src.name.encode())
+            digest.update(text)
     base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "bumpsim" / "numba"
     os.environ["NUMBA_CACHE_DIR"] = str(base / digest.hexdigest()[:16])
 

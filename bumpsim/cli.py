@@ -81,6 +81,134 @@ def _cmd_record(args) -> int:
     return 0
 
 
+# ------------------------------------------------------------- experiments (the workflow's CLI)
+def _cmd_batch(args) -> int:
+    from .experiments import parse_sweep, run_batch
+    from .result import write_netcdf
+
+    ds = run_batch(args.scene, args.set, [parse_sweep(t) for t in args.sweep],
+                   runs_dir=args.runs_dir, collision_index=args.collision_index,
+                   show_progress=not args.quiet)
+    write_netcdf(ds, args.output)
+    if not args.quiet:
+        st = ds["status"].values
+        print(f"{args.output}: {ds.sizes['run']} runs, {int((st == 1).sum())} at rest, "
+              f"kernel {float(ds['wall_seconds'].sum()):.2f} s")
+    return 0
+
+
+def _cmd_summarize(args) -> int:
+    from .experiments import summarize
+    from .result import write_netcdf
+
+    ds = summarize(args.inputs, collision_index=args.collision_index,
+                   show_progress=not args.quiet)
+    write_netcdf(ds, args.output)
+    if not args.quiet:
+        print(f"{args.output}: {ds.sizes['run']} runs")
+    return 0
+
+
+def _cmd_figure(args) -> int:
+    from .plots import FIGURES, make_figure
+
+    if args.list:
+        for name, (_, desc) in sorted(FIGURES.items()):
+            print(f"{name:16s} {desc}")
+        return 0
+    names = [n for n in (args.name or "").split(",") if n]
+    if not names or len(args.output) != len(names):
+        raise ValueError("figure: give NAME[,NAME...], input files and one -o OUTPUT.png per "
+                         "name (or --list)")
+    for name, output in zip(names, args.output):  # one process draws them all
+        out = make_figure(name, args.inputs, output)
+        if not args.quiet:
+            print(f"{out}: figure {name}")
+    return 0
+
+
+def _cmd_compare(args) -> int:
+    from .experiments import compare, write_comparison
+
+    inputs = {}
+    for item in args.input:
+        if "=" not in item:
+            raise ValueError(f"--input {item!r}: expected NAME=PATH")
+        name, path = item.split("=", 1)
+        inputs[name] = path
+    rows = compare(inputs)
+    write_comparison(rows, args.output, args.csv, sources=inputs)
+    if not args.quiet:
+        verdicts = [r.row()["result"] for r in rows]
+        print(f"{args.output}: {verdicts.count('pass')} pass, {verdicts.count('FAIL')} fail, "
+              f"{verdicts.count('not run')} not run")
+    return 0
+
+
+def _cmd_benchmarks(args) -> int:
+    from .experiments import collect_benchmarks
+
+    jobs, by_rule = collect_benchmarks(args.inputs, root=args.root)
+    jobs.to_csv(args.output, index=False)
+    if args.by_rule:
+        by_rule.to_csv(args.by_rule, index=False)
+    if not args.quiet:
+        print(by_rule.to_string(index=False))
+    return 0
+
+
+def _add_experiment_commands(sub) -> None:
+    b = sub.add_parser("batch", help="run many scenes (a cartesian --sweep) in one process and "
+                                     "write their summary NetCDF (tqdm progress on stderr)")
+    b.add_argument("scene", nargs="?", default=None, help="base scene YAML (default: validation)")
+    b.add_argument("-o", "--output", required=True, help="summary NetCDF file")
+    b.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override a key for every case (repeatable)")
+    b.add_argument("--sweep", action="append", default=[], metavar="KEY=V1,V2|KEY=A:B",
+                   help="values of a key (integers A:B = range(A, B)); several --sweep form "
+                        "their cartesian product")
+    b.add_argument("--runs-dir", default=None, help="also write every run's result here")
+    b.add_argument("--collision-index", type=int, default=15,
+                   help="k of the 'energy at the k-th primary collision' metrics (default 15)")
+    b.add_argument("-q", "--quiet", action="store_true")
+    b.set_defaults(func=_cmd_batch)
+
+    s = sub.add_parser("summarize", help="gather run results and/or summaries into one summary")
+    s.add_argument("inputs", nargs="+", help="result or summary NetCDF files")
+    s.add_argument("-o", "--output", required=True)
+    s.add_argument("--collision-index", type=int, default=15)
+    s.add_argument("-q", "--quiet", action="store_true")
+    s.set_defaults(func=_cmd_summarize)
+
+    f = sub.add_parser("figure", help="draw a figure of the paper from results (PNG)")
+    f.add_argument("name", nargs="?", help="figure name, or several separated by commas "
+                                            "(see --list)")
+    f.add_argument("inputs", nargs="*", help="result and/or summary NetCDF files")
+    f.add_argument("-o", "--output", action="append", default=[],
+                   help="output PNG (once per figure name, in order)")
+    f.add_argument("--list", action="store_true", help="list the figures")
+    f.add_argument("-q", "--quiet", action="store_true")
+    f.set_defaults(func=_cmd_figure)
+
+    c = sub.add_parser("compare", help="table of the paper's numbers vs ours (Markdown + CSV)")
+    c.add_argument("--input", action="append", default=[], metavar="NAME=PATH",
+                   help="validation, damping, energy_budget (a run), gap_sweep, mixed, "
+                        "conventions, clumps (summaries)")
+    c.add_argument("-o", "--output", required=True, help="Markdown file")
+    c.add_argument("--csv", required=True, help="CSV file")
+    c.add_argument("-q", "--quiet", action="store_true")
+    c.set_defaults(func=_cmd_compare)
+
+    m = sub.add_parser("benchmarks", help="one CSV from Snakemake benchmark TSVs")
+    m.add_argument("inputs", nargs="+", help="benchmark TSV files <root>/<rule>/<job>.tsv")
+    m.add_argument("-o", "--output", required=True, help="CSV, one row per job")
+    m.add_argument("--by-rule", default=None, help="CSV, one row per rule")
+    m.add_argument("--root", default=None, help="folder the rule/job names are relative to "
+                                                "(default: the last folder named benchmarks)")
+    m.add_argument("-q", "--quiet", action="store_true")
+    m.set_defaults(func=_cmd_benchmarks)
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(
         prog="bumpsim",
@@ -126,6 +254,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     c.set_defaults(func=_cmd_record)
 
+    _add_experiment_commands(sub)
     return p
 
 

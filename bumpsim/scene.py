@@ -8,6 +8,7 @@ overrides any key.
 from __future__ import annotations
 
 import copy
+import functools
 import math
 import re
 from dataclasses import dataclass, field
@@ -46,7 +47,9 @@ def yaml_load(text: str):
     return yaml.load(text, Loader=_Loader)
 
 
+@functools.cache
 def _schema() -> dict:
+    """The scene schema, parsed once per process (the validator never modifies it)."""
     text = resources.files("bumpsim").joinpath("schemas/scene.schema.yaml").read_text()
     return yaml_load(text)
 

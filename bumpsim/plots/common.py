@@ -1,0 +1,73 @@
+"""Shared plotting helpers: the figure registry, the Agg backend, input loading, saving."""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+#: name -> (function(inputs, fig_kwargs) -> Figure, one-line description)
+FIGURES: dict = {}
+
+plt.rcParams.update({
+    "figure.dpi": 110, "savefig.dpi": 150, "font.size": 10, "axes.grid": True,
+    "grid.alpha": 0.3, "axes.titlesize": 10, "legend.fontsize": 8, "legend.framealpha": 0.85,
+})
+
+
+def figure(name: str, description: str):
+    """Register a figure function under ``name``."""
+    def deco(fn):
+        FIGURES[name] = (fn, description)
+        return fn
+    return deco
+
+
+def load(paths):
+    """Open result/summary files fully into memory: list of ``(path, Dataset)``."""
+    from ..result import open_result
+
+    return [(Path(p), open_result(p)) for p in paths]
+
+
+def split(paths):
+    """Split inputs into run results and summaries (attribute ``bumpsim_summary``)."""
+    runs, sums = [], []
+    for p, ds in load(paths):
+        (sums if ds.attrs.get("bumpsim_summary") else runs).append((p, ds))
+    return runs, sums
+
+
+def scene_of(ds) -> dict:
+    from ..scene import yaml_load
+
+    return yaml_load(ds.attrs["scene"])
+
+
+def save(fig, output) -> Path:
+    """Save atomically (temp file in the same folder, then rename)."""
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    tmp = output.with_name(f".{output.name}.tmp.png")
+    fig.savefig(tmp, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(tmp, output)
+    return output
+
+
+def make_figure(name: str, inputs, output) -> Path:
+    if name not in FIGURES:
+        raise ValueError(f"figure {name!r}: unknown; known: {', '.join(sorted(FIGURES))}")
+    if not inputs:
+        raise ValueError(f"figure {name!r}: no input files")
+    fn, _ = FIGURES[name]
+    return save(fn(list(inputs)), output)
+
+
+def colours(n):
+    cmap = plt.get_cmap("viridis")
+    return [cmap(x) for x in np.linspace(0.0, 0.85, max(n, 1))]

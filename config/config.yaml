@@ -1,0 +1,87 @@
+# bumpsim workflow: full reproduction of the experiments of Wang et al., Granular Matter 21(2),
+# 2019 (SPEC §6). `snakemake -j2` builds everything switched on below into results/.
+# Keys, types and ranges: workflow/schemas/config.schema.yaml (unknown keys are errors);
+# a commented list of every key: config/README.md. A run's scene is the default scene
+# (bumpsim/schemas/scene.schema.yaml: the paper's validation set-up) plus the overrides below.
+
+# --- what `rule all` builds ----------------------------------------------------------------
+experiments:
+  validation: true       # Fig. 7
+  damping: true          # Fig. 8
+  energy_loss: true      # Fig. 9
+  energy_budget: true    # Fig. 10
+  gap_sweep: true        # Figs. 12-14 (44 runs)
+  mixed: true            # Figs. 16-19 (250 surfaces per gap reading)
+  conventions: true      # SPEC §2: S_stop vs beta for the dashpot conventions
+  clumps: auto           # Figs. 21-23; auto = on when clumps.scenes matches scene files
+recordings: auto         # rerun .rrd per trajectory experiment; auto = on when `bumpsim record` exists
+comparison: true         # results/paper_comparison.md + .csv (needs the experiments it reads)
+benchmarks: true         # results/benchmarks.csv from every job's benchmark TSV
+
+# Scene keys (dotted, as `bumpsim run --set`) applied to every run of every experiment,
+# e.g. {solver.dt_safety: 0.01} for a faster, coarser DEM time step.
+scene: {}
+
+# --- experiments -------------------------------------------------------------------------------
+validation:              # Fig. 7: uniform touching 0.05 m discs, DEM vs the exact rigid model
+  v0: [0.3, 0.5, 1.0]    # initial velocities (m/s)
+  damping: 0.5           # beta
+  methods: [dem, event]  # event = exact event-driven rigid model (SPEC §3); paper = its algorithm
+  scene: {}              # extra scene overrides for this experiment only
+
+damping:                 # Fig. 8: two damping ratios, full run and the first 3 discs
+  v0: 0.5
+  damping: [0.1, 0.9]
+  methods: [dem, event]
+  scene: {}
+
+energy_loss:             # Fig. 9: dE at the primary collision (collision_dE) and per disc (eq. 39)
+  v0: 0.5
+  damping: [0.1, 0.2, 0.3, 0.4, 0.5, 0.9]
+  scene: {}
+
+energy_budget:           # Fig. 10: E_k, E_s, U, E_beta, E_t vs S
+  v0: 1.0
+  damping: 0.9
+  scene: {}
+
+gap_sweep:               # Figs. 12-14: uniform rows r-bar x eta (a Paramspace table)
+  radius: [0.04, 0.05, 0.06, 0.07]
+  gap_ratio: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]
+  v0: 1.0
+  damping: 0.9
+  scene: {}
+
+mixed:                   # Figs. 16-19: seeded random rows (SPEC §4), start on disc 21
+  samples: 250           # surfaces per gap reading (sample k = child k of SeedSequence(seed))
+  chunk: 50              # samples per job (one process runs a chunk: ~0.2 s per sample)
+  seed: 2019
+  v0: 0.5
+  damping: 0.9           # the paper does not say; recorded here (SPEC §6)
+  start_disc: 21         # first disc from 21 on whose top is on the envelope (next_on_envelope)
+  count: 80              # base discs per row: 20 behind the start, 59 ahead (no run leaves it)
+  collision_index: 15    # Fig. 18: energy at the 15th primary collision
+  # "N(20, 6.5)" read as a gap in mm (absolute) or as a gap coefficient in percent of the mean
+  # radius (percent); both are run, the paper table shows which matches the paper's statements
+  gap_readings: [absolute, percent]
+  gap:
+    absolute: {mean: 0.02, sd: 0.0065}   # m
+    percent: {mean: 20.0, sd: 6.5}       # % of surface.radius_mean
+  radius: {mean: 0.04, sd: 0.01}         # m (N(40, 10) mm)
+  scene: {}
+
+conventions:             # SPEC §2: which dashpot convention reproduces the paper
+  v0: [0.3, 0.5, 1.0]
+  damping: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]
+  damping_mass: [reduced, body]
+  dashpot: [full, no_tension]
+  rigid: [kawaguchi, matched]   # restitution of the event solver runs beside the DEM curves
+  scene: {}
+
+clumps:                  # Figs. 21-23: one run per scene file (relative to the repository)
+  scenes: "config/scenes/clumps/*.yaml"
+  scene: {}
+
+recording:
+  experiments: [validation, damping, energy_budget, clumps]
+  fps: 60

@@ -1,0 +1,201 @@
+"""The Snakemake workflow: lint, the CI configuration end to end through the cluster-generic
+executor (local submit script), its outputs, reruns, the report; and the experiment helpers."""
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from bumpsim import experiments as ex
+from bumpsim.result import open_result, write_netcdf
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = Path(sys.executable).parent / "snakemake"
+CI_CONFIG = ROOT / "config" / "ci.yaml"
+PROFILE = ROOT / "profiles" / "local-cluster"
+
+
+def snakemake(*args, cwd=None, timeout=600):
+    env = dict(os.environ, CI="true",
+               PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    cmd = [str(SNAKEMAKE), "-s", str(ROOT / "Snakefile"), *map(str, args)]
+    return subprocess.run(cmd, cwd=cwd or ROOT, env=env, capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def job_counts(stdout: str) -> dict:
+    """rule -> jobs from the 'Job stats' table of a (dry) run."""
+    block = stdout.split("Job stats:", 1)[1].split("\n\n", 1)[0]
+    return {m[1]: int(m[2]) for m in re.finditer(r"^(\w+)\s+(\d+)$", block, re.M)
+            if m[1] != "total"}
+
+
+# ----------------------------------------------------------------------------------- lint
+@pytest.mark.parametrize("extra", [[], ["--configfile", CI_CONFIG]])
+def test_lint_clean(extra):
+    r = snakemake("--lint", *extra)
+    assert r.returncode == 0, r.stdout + r.stderr
+    assert "good condition" in r.stdout + r.stderr
+
+
+def test_unknown_config_key_rejected(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("mixed: {samplez: 3}\n")
+    r = snakemake("-n", "--configfile", bad, "--directory", tmp_path)
+    assert r.returncode != 0
+    assert "samplez" in r.stdout + r.stderr
+
+
+# ------------------------------------------------------------------- CI config end to end
+@pytest.fixture(scope="module")
+def ci_run(tmp_path_factory):
+    """The CI configuration run once, through the cluster-generic executor whose submit script
+    starts each job detached and prints its PID (profiles/local-cluster)."""
+    work = tmp_path_factory.mktemp("workflow")
+    r = snakemake("--directory", work, "--configfile", CI_CONFIG, "--profile", PROFILE,
+                  "--quiet", "progress", timeout=900)
+    assert r.returncode == 0, (r.stdout + r.stderr)[-4000:]
+    return work, r
+
+
+def test_ci_jobs_went_through_the_cluster_executor(ci_run):
+    work, r = ci_run
+    text = r.stdout + r.stderr
+    assert re.search(r"external jobid '\d+'", text), text[-2000:]
+    exits = list((work / ".snakemake" / "local-cluster").glob("*.exit"))
+    assert exits and all(p.read_text().strip() == "0" for p in exits)
+
+
+def expected_outputs(work: Path):
+    res = work / "results"
+    figs = ["fig07_validation", "fig08_damping", "fig09_energy_loss", "fig10_energy_budget",
+            "fig12_gap_ybar", "fig13_gap_var", "fig14_gap_angle", "fig16_mixed_radii",
+            "fig17_mixed_gaps", "fig18_mixed_energy", "fig19_mixed_lr",
+            "conventions_S_stop_vs_beta"]
+    if list((ROOT / "config" / "scenes" / "clumps").glob("*.yaml")):
+        figs += ["fig21_clumps_vx", "fig22_clumps_ebeta", "fig23_clumps_omega"]
+    sums = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions"]
+    return res, figs, sums
+
+
+def test_ci_outputs_exist_and_open(ci_run):
+    work, _ = ci_run
+    res, figs, sums = expected_outputs(work)
+    from PIL import Image
+
+    for f in figs:
+        with Image.open(res / "figures" / f"{f}.png") as im:
+            assert im.size[0] > 400 and im.size[1] > 300, f
+    for s in sums:
+        ds = open_result(res / s / "summary.nc")
+        assert ds.attrs["bumpsim_summary"] == 1 and ds.sizes["run"] > 0, s
+        for name, var in ds.data_vars.items():
+            assert "long_name" in var.attrs, (s, name)
+            if var.dtype.kind in "fi":
+                assert "units" in var.attrs, (s, name)
+    for p in res.glob("*/runs/*.nc"):
+        ds = open_result(p)
+        assert ds.attrs["status"] in ("rest", "t_max", "off_substrate", "unstable")
+    mixed = open_result(res / "mixed" / "summary.nc")
+    assert sorted(set(mixed["gap_reading"].values.astype(str))) == ["absolute", "percent"]
+    assert mixed.sizes["run"] == 12  # 6 samples x 2 readings, gathered from 4 chunks
+    gap = open_result(res / "gap_sweep" / "summary.nc")
+    assert gap.sizes["run"] == 4  # 2 radii x 2 gap ratios, one batch per radius
+    assert (mixed["status"].values == ex.STATUS_FLAGS["rest"]).all()
+
+
+def test_ci_comparison_table(ci_run):
+    work, _ = ci_run
+    import pandas as pd
+
+    md = (work / "results" / "paper_comparison.md").read_text()
+    table = pd.read_csv(work / "results" / "paper_comparison.csv")
+    assert set(table["result"]) <= {"pass", "FAIL", "not run"}
+    assert {"paper", "ours", "tolerance"} <= set(table.columns)
+    # every row with a verdict has a computed value, and the Markdown mirrors the CSV
+    assert (table.loc[table["result"] != "not run", "ours"] != "not run").all()
+    assert len(table) >= 30 and f"{(table['result'] == 'pass').sum()} pass" in md
+    assert "rest_trough_dem_beta0.9" in set(table["id"])
+
+
+def test_ci_benchmarks_and_logs(ci_run):
+    work, _ = ci_run
+    import pandas as pd
+
+    jobs = pd.read_csv(work / "results" / "benchmarks.csv")
+    by_rule = pd.read_csv(work / "results" / "benchmarks_by_rule.csv")
+    assert {"simulate", "batch", "summarize", "figures", "compare"} <= set(jobs["rule"])
+    assert (jobs["s"] >= 0).all() and by_rule["jobs"].sum() == len(jobs)
+    log = next((work / "results" / "logs" / "batch" / "mixed").glob("*.log")).read_text()
+    assert "100%" in log  # the tqdm bar, one line per update
+
+
+def test_ci_nothing_to_rerun_and_one_value_reruns_its_dependents(ci_run):
+    work, _ = ci_run
+    r = snakemake("-n", "--directory", work, "--configfile", CI_CONFIG)
+    assert r.returncode == 0 and "Nothing to be done" in r.stdout + r.stderr, r.stdout[-2000:]
+    # change one value: only the energy-budget run and what reads it are planned again
+    changed = work / "changed.yaml"
+    changed.write_text("energy_budget: {damping: 0.8}\n")
+    r = snakemake("-n", "--directory", work, "--configfile", CI_CONFIG, changed)
+    assert r.returncode == 0, r.stderr[-2000:]
+    counts = job_counts(r.stdout + r.stderr)
+    assert counts == {"simulate": 1, "figures_energy_budget": 1, "compare": 1,
+                      "benchmarks": 1, "all": 1}
+
+
+def test_ci_report_builds(ci_run):
+    work, _ = ci_run
+    out = work / "results" / "report.html"
+    r = snakemake("--directory", work, "--configfile", CI_CONFIG, "--report", out)
+    assert r.returncode == 0, (r.stdout + r.stderr)[-2000:]
+    html = out.read_text(errors="replace")
+    assert "fig07_validation.png" in html and "paper_comparison.csv" in html
+
+
+# ---------------------------------------------------------------------- experiment helpers
+def test_parse_sweep_and_cases():
+    assert ex.parse_sweep("surface.sample=3:6") == ("surface.sample", [3, 4, 5])
+    assert ex.parse_sweep("contact.damping=0.1,0.9") == ("contact.damping", [0.1, 0.9])
+    cases = ex.expand_sweeps([("a.b", [1, 2]), ("c.d", ["x"])])
+    assert cases == [[("a.b", 1), ("c.d", "x")], [("a.b", 2), ("c.d", "x")]]
+    assert ex.case_name(cases[0]) == "b~1_d~x"
+
+
+def test_trough_of_uniform_row_is_midway():
+    x = np.arange(5) * 0.1 + 0.05
+    r = np.full(5, 0.05)
+    assert ex.trough_x(x, r, 0.3, 2, from_left=True) == pytest.approx(0.2)
+    assert ex.trough_x(x, r, 0.3, 2, from_left=False) == pytest.approx(0.3)
+    assert ex.head_on_angle(np.array([0.3 * np.pi]))[0] == pytest.approx(0.7 * np.pi)
+
+
+def test_batch_summary_metrics_and_concat(tmp_path):
+    common = ["surface.kind=mixed", "surface.count=60", "start.disc=21",
+              "start.disc_policy=next_on_envelope", "contact.damping=0.9"]
+    a = ex.run_batch(None, common, [("surface.sample", [0, 1])], show_progress=False)
+    b = ex.run_batch(None, common, [("surface.sample", [2])], runs_dir=tmp_path,
+                     show_progress=False)
+    write_netcdf(a, tmp_path / "a.nc")
+    both = ex.summarize([tmp_path / "a.nc", tmp_path / "sample~2.nc"], show_progress=False)
+    assert both.sizes["run"] == 3 and list(both["sample"].values) == [0, 1, 2]
+    np.testing.assert_allclose(both["S_stop"].values[2], b["S_stop"].values[0])
+    n = int(both["row_size_collision"].values[0])
+    assert np.isfinite(both["collision_S"].values[0, :n]).all()
+    assert np.isnan(both["collision_S"].values[0, n:]).all()
+    # L_r from the trough of the largest head-on collision angle (eq. 45)
+    i = int(np.nanargmax(ex.head_on_angle(both["collision_angle"].values[0, :n])))
+    assert both["S_gamma_max"].values[0] == pytest.approx(both["collision_trough_S"].values[0, i])
+    assert both["L_r"].values[0] == pytest.approx(both["S_gamma_max"].values[0]
+                                                  / both["S_stop"].values[0])
+    assert both["status"].dtype == np.int8
+
+
+def test_compare_without_inputs_marks_rows_not_run(tmp_path):
+    rows = ex.compare({})
+    assert rows and all(r.row()["result"] == "not run" for r in rows)
+    ex.write_comparison(rows, tmp_path / "t.md", tmp_path / "t.csv")
+    assert "0 pass, 0 fail" in (tmp_path / "t.md").read_text()

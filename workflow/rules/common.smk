@@ -1,0 +1,270 @@
+# Helpers of the bumpsim workflow: config validation, the case tables of every experiment, the
+# targets of `rule all`. No rules here and no physics (every rule calls the bumpsim CLI).
+import itertools
+import shlex
+import shutil
+import sys
+from importlib.util import find_spec
+from pathlib import Path
+
+import pandas as pd
+from snakemake.utils import Paramspace, validate
+
+
+validate(config, "../schemas/config.schema.yaml")
+
+RES = "results"
+LOG = f"{RES}/logs"
+BENCH = f"{RES}/benchmarks"
+REPO = Path(workflow.basedir)
+ENV = "../envs/bumpsim.yaml"
+
+
+def _cli() -> str:
+    """The bumpsim command: config `cli`, else `bumpsim` on PATH, else the one installed next to
+    the Python that runs snakemake (a venv that is not activated)."""
+    if "cli" in config:
+        return config["cli"]
+    if shutil.which("bumpsim"):
+        return "bumpsim"
+    sibling = Path(sys.executable).parent / "bumpsim"
+    return shlex.quote(str(sibling)) if sibling.exists() else "bumpsim"
+
+
+BUMPSIM = _cli()
+
+# --------------------------------------------------------------------------- case tables
+# Short parameter names of the case tables -> dotted scene keys (`bumpsim run --set`).
+KEYS = {"method": "solver.method", "v0": "start.vx", "beta": "contact.damping",
+        "r": "surface.radius", "eta": "surface.gap_ratio"}
+
+
+def _grid(**columns) -> pd.DataFrame:
+    """The cartesian table of the given columns (one row per case)."""
+    return pd.DataFrame(list(itertools.product(*columns.values())), columns=list(columns))
+
+
+def _overrides(section: str, fixed: dict) -> dict:
+    """Global scene overrides < the experiment's fixed settings < its `scene:` section."""
+    return {**config["scene"], **fixed, **config[section]["scene"]}
+
+
+def _cases(section: str, table: pd.DataFrame, fixed: dict) -> dict:
+    """case name (Paramspace pattern, e.g. ``method~dem_v0~0.5``) -> scene overrides."""
+    space = Paramspace(table, filename_params="*", param_sep="~")
+    base = _overrides(section, fixed)
+    return {name: {**base, **{KEYS[k]: v for k, v in row.items()}}
+            for name, row in zip(space.instance_patterns, table.to_dict("records"))}
+
+
+def set_args(overrides: dict) -> str:
+    """``{'a.b': 1}`` -> ``--set=a.b=1`` (shell-quoted)."""
+    return " ".join(shlex.quote(f"--set={k}={v}") for k, v in overrides.items())
+
+
+C = config
+#: experiment -> {case: scene overrides} of one-run-per-job experiments (rule simulate)
+CASES = {
+    "validation": _cases("validation", _grid(method=C["validation"]["methods"],
+                                             v0=C["validation"]["v0"]),
+                         {"contact.damping": C["validation"]["damping"]}),
+    "damping": _cases("damping", _grid(method=C["damping"]["methods"],
+                                       beta=C["damping"]["damping"]),
+                      {"start.vx": C["damping"]["v0"]}),
+    "energy_loss": _cases("energy_loss", _grid(beta=C["energy_loss"]["damping"]),
+                          {"start.vx": C["energy_loss"]["v0"], "solver.method": "dem"}),
+    "energy_budget": _cases("energy_budget", _grid(method=["dem"]),
+                            {"start.vx": C["energy_budget"]["v0"],
+                             "contact.damping": C["energy_budget"]["damping"]}),
+}
+
+# clumps: one run per scene file (another part of the project provides them)
+CLUMP_GLOB = C["clumps"]["scenes"]
+CLUMP_GLOB = [CLUMP_GLOB] if isinstance(CLUMP_GLOB, str) else CLUMP_GLOB
+SCENE_FILES = {"clumps": {Path(p).stem: str(p)
+                          for p in sorted({p for g in CLUMP_GLOB for p in REPO.glob(g)})}}
+CASES["clumps"] = {name: _overrides("clumps", {}) for name in SCENE_FILES["clumps"]}
+
+
+def _mixed_batches() -> dict:
+    m = C["mixed"]
+    out = {}
+    for reading in m["gap_readings"]:
+        fixed = {
+            "surface.kind": "mixed", "surface.count": m["count"], "surface.seed": m["seed"],
+            "surface.radius_mean": m["radius"]["mean"], "surface.radius_sd": m["radius"]["sd"],
+            "surface.gap_reading": reading, "surface.gap_mean": m["gap"][reading]["mean"],
+            "surface.gap_sd": m["gap"][reading]["sd"], "start.disc": m["start_disc"],
+            "start.disc_policy": "next_on_envelope", "start.vx": m["v0"],
+            "contact.damping": m["damping"], "solver.method": "dem"}
+        for i, a in enumerate(range(0, m["samples"], m["chunk"])):
+            b = min(a + m["chunk"], m["samples"])
+            out[f"{reading}_chunk~{i:03d}"] = (_overrides("mixed", fixed),
+                                              [("surface.sample", f"{a}:{b}")])
+    return out
+
+
+def _gap_batches() -> dict:
+    """The r-bar x eta table (Paramspace), one job per r-bar sweeping eta in one process."""
+    g = C["gap_sweep"]
+    table = _grid(r=g["radius"], eta=g["gap_ratio"])
+    fixed = _overrides("gap_sweep", {"start.vx": g["v0"], "contact.damping": g["damping"],
+                                     "solver.method": "dem"})
+    out = {}
+    for r, rows in table.groupby("r", sort=False):
+        name = Paramspace(rows[["r"]].drop_duplicates(), filename_params="*",
+                          param_sep="~").instance_patterns
+        out[next(iter(name))] = ({**fixed, KEYS["r"]: r},
+                                 [(KEYS["eta"], ",".join(str(e) for e in rows["eta"]))])
+    return out
+
+
+def _convention_batches() -> dict:
+    """Per v0: one DEM job sweeping damping_mass x dashpot x beta, one rigid (event) job
+    sweeping restitution x beta."""
+    cv = C["conventions"]
+    betas = (KEYS["beta"], ",".join(str(b) for b in cv["damping"]))
+    out = {}
+    for v0 in cv["v0"]:
+        out[f"dem_v0~{v0}"] = (
+            _overrides("conventions", {"start.vx": v0, "solver.method": "dem"}),
+            [("contact.damping_mass", ",".join(cv["damping_mass"])),
+             ("contact.dashpot", ",".join(cv["dashpot"])), betas])
+        if cv["rigid"]:
+            out[f"event_v0~{v0}"] = (
+                _overrides("conventions", {"start.vx": v0, "solver.method": "event"}),
+                [("solver.restitution", ",".join(cv["rigid"])), betas])
+    return out
+
+
+#: experiment -> {case: (scene overrides, [(key, sweep values)])} of batch jobs (rule batch)
+BATCHES = {"gap_sweep": _gap_batches(), "mixed": _mixed_batches(),
+           "conventions": _convention_batches()}
+
+
+def batch_args(wildcards) -> str:
+    overrides, sweeps = BATCHES[wildcards.experiment][wildcards.case]
+    sweep = " ".join(shlex.quote(f"--sweep={k}={v}") for k, v in sweeps)
+    extra = f"--collision-index {C['mixed']['collision_index']}"
+    return f"{set_args(overrides)} {sweep} {extra}"
+
+
+# ----------------------------------------------------------------------- switches, targets
+def _switch(value, available: bool, what: str) -> bool:
+    if value == "auto":
+        return available
+    if value and not available:
+        raise ValueError(f"{what} is switched on but not available")
+    return bool(value)
+
+
+def _record_available() -> bool:
+    """Does the installed bumpsim have the `record` module? (checked without importing it)"""
+    spec = find_spec("bumpsim")
+    return bool(spec and spec.submodule_search_locations and any(
+        (Path(p) / "record.py").exists() for p in spec.submodule_search_locations))
+
+
+ENABLED = {exp: bool(on) for exp, on in C["experiments"].items() if exp != "clumps"}
+ENABLED["clumps"] = _switch(C["experiments"]["clumps"], bool(SCENE_FILES["clumps"]),
+                            f"experiments.clumps (no scene files match {CLUMP_GLOB!r})")
+RECORD = _switch(C["recordings"], _record_available(), "recordings (bumpsim record)")
+RECORDED = [e for e in C["recording"]["experiments"] if ENABLED.get(e) and CASES.get(e)]
+
+
+def runs(exp) -> list:
+    return [f"{RES}/{exp}/runs/{c}.nc" for c in CASES.get(exp, {})]
+
+
+def batches(exp) -> list:
+    return [f"{RES}/{exp}/batches/{c}.nc" for c in BATCHES.get(exp, {})]
+
+
+def summary(exp) -> str:
+    return f"{RES}/{exp}/summary.nc"
+
+
+#: experiments with a summary file (all but the single-run energy budget)
+SUMMARIZED = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions",
+              "clumps"]
+
+#: experiment -> (inputs: "runs" or "summary", {figure file stem: bumpsim figure name});
+#: one job draws all figures of an experiment (rule figures_<experiment>)
+FIGURES = {
+    "validation": ("runs", {"fig07_validation": "validation"}),
+    "damping": ("runs", {"fig08_damping": "damping"}),
+    "energy_loss": ("runs", {"fig09_energy_loss": "energy_loss"}),
+    "energy_budget": ("runs", {"fig10_energy_budget": "energy_budget"}),
+    "gap_sweep": ("summary", {"fig12_gap_ybar": "gap_ybar", "fig13_gap_var": "gap_var",
+                              "fig14_gap_angle": "gap_angle"}),
+    "mixed": ("summary", {"fig16_mixed_radii": "mixed_radii", "fig17_mixed_gaps": "mixed_gaps",
+                          "fig18_mixed_energy": "mixed_energy", "fig19_mixed_lr": "mixed_lr"}),
+    "conventions": ("summary", {"conventions_S_stop_vs_beta": "conventions"}),
+    "clumps": ("runs", {"fig21_clumps_vx": "clumps_vx", "fig22_clumps_ebeta": "clumps_ebeta",
+                        "fig23_clumps_omega": "clumps_omega"}),
+}
+
+
+def figure_inputs(exp) -> list:
+    return runs(exp) if FIGURES[exp][0] == "runs" else [summary(exp)]
+
+
+def figure_files(exp) -> list:
+    return [f"{RES}/figures/{f}.png" for f in FIGURES[exp][1]]
+
+
+def figure_outputs(exp) -> dict:
+    """Named outputs of rule figures_<exp>, flagged for the report."""
+    return {f: report(f"{RES}/figures/{f}.png", caption=f"../report/{exp}.rst",
+                      category="Figures", subcategory=exp)
+            for f in FIGURES[exp][1]}
+
+
+def figure_args(exp) -> str:
+    names = ",".join(FIGURES[exp][1].values())
+    outs = " ".join(f"-o {f}" for f in figure_files(exp))
+    return f"{names} {' '.join(figure_inputs(exp))} {outs}"
+
+
+def enabled_figures() -> list:
+    return [f for exp in FIGURES if ENABLED.get(exp) for f in figure_files(exp)]
+
+
+def compare_inputs() -> dict:
+    out = {exp: summary(exp) for exp in SUMMARIZED if ENABLED.get(exp) and exp != "energy_loss"}
+    if ENABLED.get("energy_budget"):
+        out["energy_budget"] = runs("energy_budget")[0]
+    return out
+
+
+def benchmark_files() -> list:
+    """The benchmark TSV of every job `rule all` runs (inputs of rule benchmarks)."""
+    out = []
+    for exp, on in ENABLED.items():
+        if not on:
+            continue
+        out += [f"{BENCH}/simulate/{exp}/{c}.tsv" for c in CASES.get(exp, {})]
+        out += [f"{BENCH}/batch/{exp}/{c}.tsv" for c in BATCHES.get(exp, {})]
+        if exp in SUMMARIZED:
+            out.append(f"{BENCH}/summarize/{exp}.tsv")
+    out += [f"{BENCH}/figures/{exp}.tsv" for exp in FIGURES if ENABLED.get(exp)]
+    if C["comparison"]:
+        out.append(f"{BENCH}/compare/paper_comparison.tsv")
+    if RECORD:
+        out += [f"{BENCH}/record/{e}.tsv" for e in RECORDED]
+    return out
+
+
+def all_targets() -> list:
+    t = [summary(e) for e in SUMMARIZED if ENABLED.get(e)]
+    if ENABLED.get("energy_budget"):
+        t += runs("energy_budget")
+    t += enabled_figures()
+    if C["comparison"]:
+        t += [f"{RES}/paper_comparison.md", f"{RES}/paper_comparison.csv"]
+    if RECORD:
+        t += [f"{RES}/recordings/{e}.rrd" for e in RECORDED]
+    if C["benchmarks"]:
+        t += [f"{RES}/benchmarks.csv", f"{RES}/benchmarks_by_rule.csv"]
+    return t
+

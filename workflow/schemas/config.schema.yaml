@@ -1,0 +1,170 @@
+# JSON schema of the workflow configuration (config/config.yaml, config/ci.yaml).
+# validate() in workflow/rules/common.smk checks it and fills the defaults below.
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: bumpsim workflow configuration
+type: object
+additionalProperties: false
+
+definitions:
+  switch: {oneOf: [{type: boolean}, {const: auto}]}
+  overrides:
+    description: "scene keys in dotted form (as bumpsim run --set) -> value"
+    type: object
+    default: {}
+    propertyNames: {pattern: "^[a-z_]+(\\.[a-z_]+)+$"}
+    additionalProperties: {type: [number, string, boolean, integer]}
+  speed: {type: number, exclusiveMinimum: 0}
+  beta: {type: number, minimum: 0, exclusiveMaximum: 1}
+  betas: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/definitions/beta"}}
+  methods:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {enum: [dem, event, paper]}
+
+properties:
+  cli:
+    type: string
+    description: "command that runs the bumpsim CLI (default: bumpsim on PATH, else next to the Python running snakemake)"
+  experiments:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      validation: {type: boolean, default: true}
+      damping: {type: boolean, default: true}
+      energy_loss: {type: boolean, default: true}
+      energy_budget: {type: boolean, default: true}
+      gap_sweep: {type: boolean, default: true}
+      mixed: {type: boolean, default: true}
+      conventions: {type: boolean, default: true}
+      clumps: {$ref: "#/definitions/switch", default: auto}
+  recordings: {$ref: "#/definitions/switch", default: auto}
+  comparison: {type: boolean, default: true}
+  benchmarks: {type: boolean, default: true}
+  scene: {$ref: "#/definitions/overrides", default: {}}
+
+  validation:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      v0: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/definitions/speed"}, default: [0.3, 0.5, 1.0]}
+      damping: {$ref: "#/definitions/beta", default: 0.5}
+      methods: {$ref: "#/definitions/methods", default: [dem, event]}
+      scene: {$ref: "#/definitions/overrides", default: {}}
+  damping:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      v0: {$ref: "#/definitions/speed", default: 0.5}
+      damping: {$ref: "#/definitions/betas", default: [0.1, 0.9]}
+      methods: {$ref: "#/definitions/methods", default: [dem, event]}
+      scene: {$ref: "#/definitions/overrides", default: {}}
+  energy_loss:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      v0: {$ref: "#/definitions/speed", default: 0.5}
+      damping: {$ref: "#/definitions/betas", default: [0.1, 0.2, 0.3, 0.4, 0.5, 0.9]}
+      scene: {$ref: "#/definitions/overrides", default: {}}
+  energy_budget:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      v0: {$ref: "#/definitions/speed", default: 1.0}
+      damping: {$ref: "#/definitions/beta", default: 0.9}
+      scene: {$ref: "#/definitions/overrides", default: {}}
+  gap_sweep:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      radius: {type: array, minItems: 1, uniqueItems: true, items: {type: number, exclusiveMinimum: 0}, default: [0.04, 0.05, 0.06, 0.07]}
+      gap_ratio: {type: array, minItems: 1, uniqueItems: true, items: {type: number, minimum: 0}, default: [0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0]}
+      v0: {$ref: "#/definitions/speed", default: 1.0}
+      damping: {$ref: "#/definitions/beta", default: 0.9}
+      scene: {$ref: "#/definitions/overrides", default: {}}
+  mixed:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      samples: {type: integer, minimum: 1, default: 250}
+      chunk: {type: integer, minimum: 1, default: 50}
+      seed: {type: integer, minimum: 0, default: 2019}
+      v0: {$ref: "#/definitions/speed", default: 0.5}
+      damping: {$ref: "#/definitions/beta", default: 0.9}
+      start_disc: {type: integer, minimum: 1, default: 21}
+      count: {type: integer, minimum: 3, default: 80}
+      collision_index: {type: integer, minimum: 1, default: 15}
+      gap_readings:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [absolute, percent]}
+        default: [absolute, percent]
+      gap:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          absolute:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              mean: {type: number, minimum: 0, default: 0.02}
+              sd: {type: number, minimum: 0, default: 0.0065}
+          percent:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              mean: {type: number, minimum: 0, default: 20.0}
+              sd: {type: number, minimum: 0, default: 6.5}
+      radius:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          mean: {type: number, exclusiveMinimum: 0, default: 0.04}
+          sd: {type: number, minimum: 0, default: 0.01}
+      scene: {$ref: "#/definitions/overrides", default: {}}
+  conventions:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      v0: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/definitions/speed"}, default: [0.3, 0.5, 1.0]}
+      damping: {$ref: "#/definitions/betas", default: [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9]}
+      damping_mass: {type: array, minItems: 1, uniqueItems: true, items: {enum: [reduced, body]}, default: [reduced, body]}
+      dashpot: {type: array, minItems: 1, uniqueItems: true, items: {enum: [full, no_tension]}, default: [full, no_tension]}
+      rigid: {type: array, uniqueItems: true, items: {enum: [kawaguchi, matched]}, default: [kawaguchi, matched]}
+      scene: {$ref: "#/definitions/overrides", default: {}}
+  clumps:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      scenes:
+        description: "glob(s) of clump scene files, relative to the repository (the Snakefile's folder)"
+        default: "config/scenes/clumps/*.yaml"
+        oneOf:
+          - {type: string, minLength: 1}
+          - {type: array, minItems: 1, items: {type: string, minLength: 1}}
+      scene: {$ref: "#/definitions/overrides", default: {}}
+  recording:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      experiments:
+        type: array
+        uniqueItems: true
+        items: {enum: [validation, damping, energy_loss, energy_budget, gap_sweep, clumps]}
+        default: [validation, damping, energy_budget, clumps]
+      fps: {type: number, minimum: 0, default: 60}
