@@ -148,10 +148,14 @@ def _cmd_compare(args) -> int:
 def _cmd_benchmarks(args) -> int:
     from .experiments import collect_benchmarks
 
+    from .result import atomic_output
+
     jobs, by_rule = collect_benchmarks(args.inputs, root=args.root)
-    jobs.to_csv(args.output, index=False)
+    with atomic_output(args.output) as tmp:
+        jobs.to_csv(tmp, index=False)
     if args.by_rule:
-        by_rule.to_csv(args.by_rule, index=False)
+        with atomic_output(args.by_rule) as tmp:
+            by_rule.to_csv(tmp, index=False)
     if not args.quiet:
         print(by_rule.to_string(index=False))
     return 0

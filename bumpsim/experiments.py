@@ -768,13 +768,14 @@ def compare(inputs: dict) -> list[Check]:
 
 
 def write_comparison(rows: list[Check], md_path, csv_path, sources: dict | None = None) -> None:
-    """Write the table as Markdown and CSV (atomic enough: small files written in one go)."""
+    """Write the table as Markdown and CSV, each atomically."""
     import csv
+
+    from .result import atomic_output
 
     recs = [r.row() for r in rows]
     cols = ["id", "figure", "statement", "paper", "ours", "tolerance", "result", "note"]
-    Path(csv_path).parent.mkdir(parents=True, exist_ok=True)
-    with open(csv_path, "w", newline="") as fh:
+    with atomic_output(csv_path) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=cols)
         w.writeheader()
         w.writerows(recs)
@@ -790,7 +791,8 @@ def write_comparison(rows: list[Check], md_path, csv_path, sources: dict | None 
     lines += ["| " + " | ".join(cols[1:]) + " |", "|" + "---|" * (len(cols) - 1)]
     for r in recs:
         lines.append("| " + " | ".join(str(r[c]).replace("|", "\\|") for c in cols[1:]) + " |")
-    Path(md_path).write_text("\n".join(lines) + "\n")
+    with atomic_output(md_path) as tmp:
+        Path(tmp).write_text("\n".join(lines) + "\n")
 
 
 # ------------------------------------------------------------------------------- benchmarks

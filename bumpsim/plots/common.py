@@ -1,7 +1,6 @@
 """Shared plotting helpers: the figure registry, the Agg backend, input loading, saving."""
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
@@ -49,14 +48,15 @@ def scene_of(ds) -> dict:
 
 
 def save(fig, output) -> Path:
-    """Save atomically (temp file in the same folder, then rename)."""
-    output = Path(output)
-    output.parent.mkdir(parents=True, exist_ok=True)
-    tmp = output.with_name(f".{output.name}.tmp.png")
-    fig.savefig(tmp, bbox_inches="tight")
-    plt.close(fig)
-    os.replace(tmp, output)
-    return output
+    """Save a PNG atomically (:func:`bumpsim.result.atomic_output`) and close the figure."""
+    from ..result import atomic_output
+
+    try:
+        with atomic_output(output) as tmp:
+            fig.savefig(tmp, format="png", bbox_inches="tight")
+    finally:
+        plt.close(fig)
+    return Path(output)
 
 
 def make_figure(name: str, inputs, output) -> Path:
