@@ -2,6 +2,8 @@
 
     .venv/bin/python bench/work_precision.py [--quick]
     .venv/bin/python bench/work_precision.py --plot-only [--nc F.nc --png F.png]   # redraw
+    .venv/bin/python bench/work_precision.py --dem-dt 1e-4 1e-5 --paper-dt 1e-3 1e-4 \
+        --dt-ref 2.5e-7 --scenes validation --nc F.nc --png F.png --md F.md   # workflow rule
 
 Scenes: the validation scene (uniform touching 0.05 m discs, β = 0.5, v0 = 0.5 m/s) and one mixed
 surface (the mixed experiment's settings: seed 2019, sample 4, 80 discs, start on disc 21,
@@ -108,14 +110,21 @@ def record(rows, scene, method, dt, ds, wall, ref_name, ref_S, ref_curve, S_key=
           f"{r['status']}", flush=True)
 
 
-def measure(quick=False):
-    dem_dts = [1e-4, 1e-5, 1e-6] if quick else DEM_DTS
-    paper_dts = [1e-3, 1e-4, 1e-5] if quick else PAPER_DTS
-    dt_ref = 2.5e-7 if quick else DT_REF
+def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None):
+    """Run the benchmark. ``dem_dts``, ``paper_dts``, ``dt_ref``, ``scenes`` (names of
+    :data:`SCENES`) override the defaults (those of ``quick`` when it is set)."""
+    if dem_dts is None:
+        dem_dts = [1e-4, 1e-5, 1e-6] if quick else DEM_DTS
+    if paper_dts is None:
+        paper_dts = [1e-3, 1e-4, 1e-5] if quick else PAPER_DTS
+    if dt_ref is None:
+        dt_ref = 2.5e-7 if quick else DT_REF
+    dem_dts, paper_dts = list(dem_dts), list(paper_dts)
     bumpsim.run(_cfg(SCENES["validation"], {"dt": 1e-4}))          # JIT warm-up
     bumpsim.run(_cfg(SCENES["validation"], {"method": "paper"}))
     rows, refs = [], {}
-    for scene, base in SCENES.items():
+    for scene in scenes or list(SCENES):
+        base = SCENES[scene]
         print(f"{scene}: DEM reference at dt = {dt_ref:g} s", flush=True)
         t0 = time.perf_counter()
         ref = bumpsim.run(_cfg(base, {"dt": dt_ref}))
@@ -236,7 +245,7 @@ def plot_work_precision(nc_path, png_path):
             if i == 0 and j == 0:
                 ax.legend(fontsize=7)
     fig.suptitle("Work–precision: DEM against converged DEM (Δt = "
-                 f"{float(ds.attrs.get('validation_dt_ref', DT_REF)):g} s), paper against event "
+                 f"{float(ds.attrs.get(f'{scenes[0]}_dt_ref', DT_REF)):g} s), paper against event "
                  f"(values below {floor:g} drawn at {floor:g})")
     fig.tight_layout()
     fig.savefig(png_path, dpi=120)
@@ -268,17 +277,34 @@ def main(argv=None):
     p.add_argument("--quick", action="store_true", help="3 Δt per method, coarse reference")
     p.add_argument("--plot-only", action="store_true",
                    help="only redraw the figure from the NetCDF (e.g. in a workflow rule)")
+    p.add_argument("--dem-dt", type=float, nargs="+", metavar="DT",
+                   help=f"DEM time steps in s (default {DEM_DTS[0]:g} ... {DEM_DTS[-1]:g}; "
+                        "--quick: 1e-4 1e-5 1e-6); the dt: auto point is always added")
+    p.add_argument("--paper-dt", type=float, nargs="+", metavar="DT",
+                   help=f"time steps of the paper's algorithm in s (default {PAPER_DTS[0]:g} "
+                        f"... {PAPER_DTS[-1]:g}; --quick: 1e-3 1e-4 1e-5)")
+    p.add_argument("--dt-ref", type=float, metavar="DT",
+                   help=f"time step of the converged DEM reference in s (default {DT_REF:g}; "
+                        "--quick: 2.5e-7)")
+    p.add_argument("--scenes", nargs="+", choices=list(SCENES), metavar="SCENE",
+                   help=f"scenes to run (default all: {' '.join(SCENES)})")
     p.add_argument("--nc", default=str(RESULTS / "work_precision.nc"))
     p.add_argument("--png", default=str(RESULTS / "work_precision.png"))
+    p.add_argument("--md", help="Markdown table (default bench/results/work_precision.md)")
     a = p.parse_args(argv)
     nc, png = a.nc, a.png
     if not a.plot_only:
+        from pathlib import Path
+
         from bumpsim.result import write_netcdf
 
-        rows, refs = measure(a.quick)
+        rows, refs = measure(a.quick, a.dem_dt, a.paper_dt, a.dt_ref, a.scenes)
         ds = to_dataset(rows, refs, machine())
         write_netcdf(ds, nc)
-        write_text(markdown(rows, refs), "work_precision.md")
+        if a.md:
+            Path(a.md).write_text(markdown(rows, refs))
+        else:
+            write_text(markdown(rows, refs), "work_precision.md")
     plot_work_precision(nc, png)
     print(f"wrote {nc}, {png}")
 

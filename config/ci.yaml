@@ -22,3 +22,9 @@ clumps:
   scenes: [config/scenes/clumps/A1A2.yaml, config/scenes/clumps/C1B2_restricted.yaml]
 recording:
   experiments: [validation]
+  mixed_samples: [1]
+work_precision:
+  dem_dt: [1.0e-4, 1.0e-5]
+  paper_dt: [1.0e-3, 1.0e-4]
+  dt_ref: 2.5e-6
+  scenes: [validation]

@@ -14,7 +14,8 @@ experiments:
   mixed: true            # Figs. 16-19 (250 surfaces per gap reading)
   conventions: true      # SPEC §2: S_stop vs beta for the dashpot conventions
   clumps: auto           # Figs. 21-23; auto = on when clumps.scenes matches scene files
-recordings: auto         # rerun .rrd per trajectory experiment; auto = on when `bumpsim record` exists
+  work_precision: true   # SPEC §7: error vs wall time of the solvers (bench/work_precision.py, ~20 s)
+recordings: auto         # rerun .rrd per trajectory case; auto = on when `bumpsim record` exists
 comparison: true         # results/paper_comparison.md + .csv (needs the experiments it reads)
 benchmarks: true         # results/benchmarks.csv from every job's benchmark TSV
 
@@ -82,6 +83,13 @@ clumps:                  # Figs. 21-23: one run per scene file (relative to the 
   scenes: "config/scenes/clumps/*.yaml"
   scene: {}
 
-recording:
+recording:               # results/recordings/<case>.rrd, DEM and event of a case together
   experiments: [validation, damping, energy_budget, clumps]
+  mixed_samples: [0, 1, 2]   # mixed samples run once more alone (same scene as in the batch)
   fps: 60
+
+work_precision:          # SPEC §7 / issue 7: results/work_precision/, figures/work_precision.png
+  dem_dt: [1.0e-4, 1.0e-5, 1.0e-6]            # DEM time steps (s); the dt: auto point is added
+  paper_dt: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6]  # time steps of the paper's rigid algorithm (s)
+  dt_ref: 5.0e-7         # converged DEM reference (s); bench/ default 2.5e-8 (minutes)
+  scenes: [validation, mixed]

@@ -77,8 +77,14 @@ def expected_outputs(work: Path):
             "conventions_S_stop_vs_beta"]
     if list((ROOT / "config" / "scenes" / "clumps").glob("*.yaml")):
         figs += ["fig21_clumps_vx", "fig22_clumps_ebeta", "fig23_clumps_omega"]
+    figs += ["work_precision"]
     sums = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions"]
     return res, figs, sums
+
+
+#: the recordings of the CI configuration -> the series (run file stems) each holds
+CI_RECORDINGS = {"validation_v0~0.5": ["method~dem_v0~0.5", "method~event_v0~0.5"],
+                 "mixed_sample~001": ["absolute_sample~001", "percent_sample~001"]}
 
 
 def test_ci_outputs_exist_and_open(ci_run):
@@ -107,6 +113,51 @@ def test_ci_outputs_exist_and_open(ci_run):
     assert (mixed["status"].values == ex.STATUS_FLAGS["rest"]).all()
 
 
+def test_ci_recordings_per_case(ci_run):
+    """One .rrd per case, its DEM and event runs (or both gap readings) side by side."""
+    from rerun.chunk import RrdReader
+
+    work, _ = ci_run
+    rec = work / "results" / "recordings"
+    assert sorted(p.stem for p in rec.glob("*.rrd")) == sorted(CI_RECORDINGS)
+    for name, series in CI_RECORDINGS.items():
+        paths = {c.entity_path for c in RrdReader(str(rec / f"{name}.rrd")).store().stream()
+                 .to_chunks()}
+        for stem in series:
+            ent = re.sub(r"[^A-Za-z0-9_-]", "_", stem)
+            assert f"/world/{ent}/body" in paths, (name, stem, sorted(paths)[:20])
+
+
+def test_ci_recorded_mixed_sample_is_the_summarized_run(ci_run):
+    """The single run made for a recording has exactly the scene its batch ran."""
+    work, _ = ci_run
+    res = work / "results" / "mixed"
+    mixed = open_result(res / "summary.nc")
+    for reading in ("absolute", "percent"):
+        run = open_result(res / "runs" / f"{reading}_sample~001.nc")
+        i = np.flatnonzero((mixed["sample"].values == 1)
+                           & (mixed["gap_reading"].values.astype(str) == reading))
+        assert len(i) == 1
+        assert run.attrs["S_stop"] == mixed["S_stop"].values[i[0]]
+        assert run.attrs["status"] == "rest"
+
+
+def test_ci_work_precision(ci_run):
+    work, _ = ci_run
+    import xarray as xr
+
+    with xr.open_dataset(work / "results" / "work_precision" / "work_precision.nc") as ds:
+        methods = ds["method"].values.astype(str)
+        dts = ds["dt"].values
+        assert set(ds["scene"].values.astype(str)) == {"validation"}
+        assert sorted(dts[methods == "dem"]) == [1e-5, 1e-4]
+        assert sorted(dts[methods == "paper"]) == [1e-4, 1e-3]
+        assert {"dem_auto", "event"} <= set(methods)
+        assert ds.attrs["validation_dt_ref"] == 2.5e-6
+        assert np.isfinite(ds["err_S_stop"].values).all()
+    assert "| dem |" in (work / "results" / "work_precision" / "work_precision.md").read_text()
+
+
 def test_ci_comparison_table(ci_run):
     work, _ = ci_run
     import pandas as pd
@@ -127,7 +178,8 @@ def test_ci_benchmarks_and_logs(ci_run):
 
     jobs = pd.read_csv(work / "results" / "benchmarks.csv")
     by_rule = pd.read_csv(work / "results" / "benchmarks_by_rule.csv")
-    assert {"simulate", "batch", "summarize", "figures", "compare"} <= set(jobs["rule"])
+    assert {"simulate", "batch", "summarize", "figures", "compare", "record",
+            "work_precision"} <= set(jobs["rule"])
     assert (jobs["s"] >= 0).all() and by_rule["jobs"].sum() == len(jobs)
     log = next((work / "results" / "logs" / "batch" / "mixed").glob("*.log")).read_text()
     assert "100%" in log  # the tqdm bar, one line per update
@@ -154,6 +206,7 @@ def test_ci_report_builds(ci_run):
     assert r.returncode == 0, (r.stdout + r.stderr)[-2000:]
     html = out.read_text(errors="replace")
     assert "fig07_validation.png" in html and "paper_comparison.csv" in html
+    assert "work_precision.png" in html
 
 
 # ---------------------------------------------------------------------- experiment helpers

@@ -26,4 +26,4 @@ rule clumps:
     input:
         summary('clumps'),
         figure_files("clumps"),
-        [f"{RES}/recordings/clumps.rrd"] if RECORD and "clumps" in RECORDED else [],
+        recordings("clumps"),

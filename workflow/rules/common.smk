@@ -1,6 +1,8 @@
 # Helpers of the bumpsim workflow: config validation, the case tables of every experiment, the
-# targets of `rule all`. No rules here and no physics (every rule calls the bumpsim CLI).
+# recordings per case, the targets of `rule all`. No rules here and no physics (the rules call
+# the bumpsim CLI; the work-precision one calls bench/work_precision.py).
 import itertools
+import re
 import shlex
 import shutil
 import sys
@@ -32,6 +34,8 @@ def _cli() -> str:
 
 
 BUMPSIM = _cli()
+#: the Python that runs bench/ scripts (config `python`, else the one running snakemake)
+PYTHON = config.get("python") or shlex.quote(sys.executable)
 
 # --------------------------------------------------------------------------- case tables
 # Short parameter names of the case tables -> dotted scene keys (`bumpsim run --set`).
@@ -49,12 +53,22 @@ def _overrides(section: str, fixed: dict) -> dict:
     return {**config["scene"], **fixed, **config[section]["scene"]}
 
 
+#: experiment -> {case: recording name}: cases that differ only in the solver share one
+#: recording (DEM and event side by side), e.g. ``method~dem_v0~0.5`` -> ``validation_v0~0.5``
+RECORDING_OF = {}
+
+
 def _cases(section: str, table: pd.DataFrame, fixed: dict) -> dict:
     """case name (Paramspace pattern, e.g. ``method~dem_v0~0.5``) -> scene overrides."""
     space = Paramspace(table, filename_params="*", param_sep="~")
     base = _overrides(section, fixed)
+    names = list(space.instance_patterns)
+    rest = [c for c in table.columns if c != "method"]
+    groups = (Paramspace(table[rest], filename_params="*", param_sep="~").instance_patterns
+              if rest else itertools.repeat(""))
+    RECORDING_OF[section] = {n: f"{section}_{g}" if g else section for n, g in zip(names, groups)}
     return {name: {**base, **{KEYS[k]: v for k, v in row.items()}}
-            for name, row in zip(space.instance_patterns, table.to_dict("records"))}
+            for name, row in zip(names, table.to_dict("records"))}
 
 
 def set_args(overrides: dict) -> str:
@@ -84,23 +98,41 @@ CLUMP_GLOB = [CLUMP_GLOB] if isinstance(CLUMP_GLOB, str) else CLUMP_GLOB
 SCENE_FILES = {"clumps": {Path(p).stem: str(p)
                           for p in sorted({p for g in CLUMP_GLOB for p in REPO.glob(g)})}}
 CASES["clumps"] = {name: _overrides("clumps", {}) for name in SCENE_FILES["clumps"]}
+RECORDING_OF["clumps"] = {name: f"clumps_{name}" for name in SCENE_FILES["clumps"]}
+
+
+def _mixed_scene(reading: str) -> dict:
+    """The scene overrides of every mixed-surface run of one gap reading (without the sample)."""
+    m = C["mixed"]
+    return _overrides("mixed", {
+        "surface.kind": "mixed", "surface.count": m["count"], "surface.seed": m["seed"],
+        "surface.radius_mean": m["radius"]["mean"], "surface.radius_sd": m["radius"]["sd"],
+        "surface.gap_reading": reading, "surface.gap_mean": m["gap"][reading]["mean"],
+        "surface.gap_sd": m["gap"][reading]["sd"], "start.disc": m["start_disc"],
+        "start.disc_policy": "next_on_envelope", "start.vx": m["v0"],
+        "contact.damping": m["damping"], "solver.method": "dem"})
 
 
 def _mixed_batches() -> dict:
     m = C["mixed"]
     out = {}
     for reading in m["gap_readings"]:
-        fixed = {
-            "surface.kind": "mixed", "surface.count": m["count"], "surface.seed": m["seed"],
-            "surface.radius_mean": m["radius"]["mean"], "surface.radius_sd": m["radius"]["sd"],
-            "surface.gap_reading": reading, "surface.gap_mean": m["gap"][reading]["mean"],
-            "surface.gap_sd": m["gap"][reading]["sd"], "start.disc": m["start_disc"],
-            "start.disc_policy": "next_on_envelope", "start.vx": m["v0"],
-            "contact.damping": m["damping"], "solver.method": "dem"}
         for i, a in enumerate(range(0, m["samples"], m["chunk"])):
             b = min(a + m["chunk"], m["samples"])
-            out[f"{reading}_chunk~{i:03d}"] = (_overrides("mixed", fixed),
+            out[f"{reading}_chunk~{i:03d}"] = (_mixed_scene(reading),
                                               [("surface.sample", f"{a}:{b}")])
+    return out
+
+
+def _mixed_sample_runs() -> dict:
+    """The mixed samples of `recording.mixed_samples` as single runs (rule simulate), with
+    exactly the scene the batch gives them: ``absolute_sample~001`` -> scene overrides. Kept
+    out of CASES: the summary is gathered from the batches only, so they are not counted twice."""
+    out = {}
+    for k in C["recording"]["mixed_samples"]:
+        for reading in C["mixed"]["gap_readings"]:
+            out[f"{reading}_sample~{k:03d}"] = {**_mixed_scene(reading), "surface.sample": k}
+    RECORDING_OF["mixed"] = {case: f"mixed_{case.split('_', 1)[1]}" for case in out}
     return out
 
 
@@ -141,6 +173,26 @@ def _convention_batches() -> dict:
 BATCHES = {"gap_sweep": _gap_batches(), "mixed": _mixed_batches(),
            "conventions": _convention_batches()}
 
+#: experiment -> {case: scene overrides} of single runs that are not in the experiment's
+#: summary (run one per job by the simulate rule): the recorded mixed samples
+EXTRA_RUNS = {"mixed": _mixed_sample_runs()}
+
+
+def scene_overrides(wildcards) -> dict:
+    """The scene overrides of one run of rule simulate."""
+    exp, case = wildcards.experiment, wildcards.case
+    table = CASES.get(exp, {})
+    return table[case] if case in table else EXTRA_RUNS[exp][case]
+
+
+#: recording name -> (experiment, [run result files]) of every case that can be recorded
+ALL_RECORDINGS = {}
+for _exp, _names in RECORDING_OF.items():
+    for _case, _name in _names.items():
+        ALL_RECORDINGS.setdefault(_name, (_exp, []))[1].append(f"{RES}/{_exp}/runs/{_case}.nc")
+#: regex of the {recording} wildcard of rule record
+RECORDING_NAMES = "|".join(map(re.escape, ALL_RECORDINGS)) or "(?!)"
+
 
 def batch_args(wildcards) -> str:
     overrides, sweeps = BATCHES[wildcards.experiment][wildcards.case]
@@ -170,6 +222,38 @@ ENABLED["clumps"] = _switch(C["experiments"]["clumps"], bool(SCENE_FILES["clumps
                             f"experiments.clumps (no scene files match {CLUMP_GLOB!r})")
 RECORD = _switch(C["recordings"], _record_available(), "recordings (bumpsim record)")
 RECORDED = [e for e in C["recording"]["experiments"] if ENABLED.get(e) and CASES.get(e)]
+if RECORD and ENABLED["mixed"] and EXTRA_RUNS["mixed"]:
+    RECORDED.append("mixed")
+    if bad := [k for k in C["recording"]["mixed_samples"] if k >= C["mixed"]["samples"]]:
+        raise ValueError(f"recording.mixed_samples {bad}: not among the {C['mixed']['samples']} "
+                         "samples the mixed batches run (mixed.samples); the recording would "
+                         "show a run the summary does not count")
+
+
+def recordings(exp) -> list:
+    """The recordings of one experiment that `rule all` builds (results/recordings/<name>.rrd)."""
+    if not RECORD or exp not in RECORDED:
+        return []
+    return [f"{RES}/recordings/{n}.rrd" for n, (e, _) in ALL_RECORDINGS.items() if e == exp]
+
+
+def recorded_runs(exp) -> list:
+    """Case names of the single runs made only for a recording (the mixed samples)."""
+    return list(EXTRA_RUNS.get(exp, {})) if RECORD and exp in RECORDED else []
+
+
+WORK_PRECISION = {"nc": f"{RES}/work_precision/work_precision.nc",
+                  "md": f"{RES}/work_precision/work_precision.md",
+                  "png": f"{RES}/figures/work_precision.png"}
+
+
+def work_precision_args() -> str:
+    w = C["work_precision"]
+    if w["dt_ref"] >= min(w["dem_dt"]):
+        raise ValueError(f"work_precision.dt_ref = {w['dt_ref']} must be below every dem_dt")
+    return " ".join([f"--dem-dt {' '.join(map(str, w['dem_dt']))}",
+                     f"--paper-dt {' '.join(map(str, w['paper_dt']))}",
+                     f"--dt-ref {w['dt_ref']}", f"--scenes {' '.join(w['scenes'])}"])
 
 
 def runs(exp) -> list:
@@ -244,14 +328,16 @@ def benchmark_files() -> list:
         if not on:
             continue
         out += [f"{BENCH}/simulate/{exp}/{c}.tsv" for c in CASES.get(exp, {})]
+        out += [f"{BENCH}/simulate/{exp}/{c}.tsv" for c in recorded_runs(exp)]
         out += [f"{BENCH}/batch/{exp}/{c}.tsv" for c in BATCHES.get(exp, {})]
         if exp in SUMMARIZED:
             out.append(f"{BENCH}/summarize/{exp}.tsv")
     out += [f"{BENCH}/figures/{exp}.tsv" for exp in FIGURES if ENABLED.get(exp)]
     if C["comparison"]:
         out.append(f"{BENCH}/compare/paper_comparison.tsv")
-    if RECORD:
-        out += [f"{BENCH}/record/{e}.tsv" for e in RECORDED]
+    out += [f"{BENCH}/record/{Path(r).stem}.tsv" for e in RECORDED for r in recordings(e)]
+    if ENABLED.get("work_precision"):
+        out.append(f"{BENCH}/work_precision/work_precision.tsv")
     return out
 
 
@@ -262,8 +348,9 @@ def all_targets() -> list:
     t += enabled_figures()
     if C["comparison"]:
         t += [f"{RES}/paper_comparison.md", f"{RES}/paper_comparison.csv"]
-    if RECORD:
-        t += [f"{RES}/recordings/{e}.rrd" for e in RECORDED]
+    t += [r for e in RECORDED for r in recordings(e)]
+    if ENABLED.get("work_precision"):
+        t += [WORK_PRECISION["nc"], WORK_PRECISION["png"]]
     if C["benchmarks"]:
         t += [f"{RES}/benchmarks.csv", f"{RES}/benchmarks_by_rule.csv"]
     return t

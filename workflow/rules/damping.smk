@@ -26,4 +26,4 @@ rule damping:
     input:
         summary('damping'),
         figure_files("damping"),
-        [f"{RES}/recordings/damping.rrd"] if RECORD and "damping" in RECORDED else [],
+        recordings("damping"),

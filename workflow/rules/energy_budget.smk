@@ -26,4 +26,4 @@ rule energy_budget:
     input:
         runs('energy_budget'),
         figure_files("energy_budget"),
-        [f"{RES}/recordings/energy_budget.rrd"] if RECORD and "energy_budget" in RECORDED else [],
+        recordings("energy_budget"),

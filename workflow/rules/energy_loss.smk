@@ -26,3 +26,4 @@ rule energy_loss:
     input:
         summary('energy_loss'),
         figure_files("energy_loss"),
+        recordings("energy_loss"),

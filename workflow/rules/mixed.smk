@@ -27,3 +27,4 @@ rule mixed:
     input:
         summary('mixed'),
         figure_files("mixed"),
+        recordings("mixed"),

@@ -1,5 +1,5 @@
-# The paper-vs-ours table, rerun recordings and the benchmark summary (the figure rules are in
-# the experiment files).
+# The paper-vs-ours table, rerun recordings per case, the work-precision benchmark and the
+# benchmark summary (the figure rules are in the experiment files).
 
 
 rule compare:
@@ -24,22 +24,50 @@ rule compare:
 
 
 rule record:
-    """A rerun recording of all runs of a trajectory experiment (`bumpsim record`)."""
+    """A rerun recording of one case (`bumpsim record`): its DEM and event runs together (series
+    named by the run files' stems), e.g. validation_v0~0.5.rrd, clumps_C1B2_free.rrd,
+    mixed_sample~001.rrd (both gap readings)."""
     input:
-        lambda wc: runs(wc.experiment),
+        lambda wc: ALL_RECORDINGS[wc.recording][1],
     output:
-        f"{RES}/recordings/{{experiment}}.rrd",
+        f"{RES}/recordings/{{recording}}.rrd",
+    wildcard_constraints:
+        recording=RECORDING_NAMES,
     params:
         fps=C["recording"]["fps"],
         cli=BUMPSIM,
     log:
-        f"{LOG}/record/{{experiment}}.log",
+        f"{LOG}/record/{{recording}}.log",
     benchmark:
-        f"{BENCH}/record/{{experiment}}.tsv"
+        f"{BENCH}/record/{{recording}}.tsv"
     conda:
         ENV
     shell:
         "CI=true {params.cli} record {input} -o {output} --fps {params.fps} > {log} 2>&1"
+
+
+rule work_precision:
+    """Work-precision of the solvers (SPEC §7, issue 7): error against wall time for the time
+    steps of config `work_precision` (bench/work_precision.py; its Markdown table beside the
+    NetCDF). Config switch experiments.work_precision."""
+    input:
+        script=str(REPO / "bench" / "work_precision.py"),
+    output:
+        nc=WORK_PRECISION["nc"],
+        md=WORK_PRECISION["md"],
+        png=report(WORK_PRECISION["png"], category="Figures", subcategory="work_precision"),
+    params:
+        args=work_precision_args(),
+        python=PYTHON,
+    log:
+        f"{LOG}/work_precision/work_precision.log",
+    benchmark:
+        f"{BENCH}/work_precision/work_precision.tsv"
+    conda:
+        ENV
+    shell:
+        "{params.python} {input.script} {params.args} --nc {output.nc} --png {output.png} "
+        "--md {output.md} > {log} 2>&1"
 
 
 rule benchmarks:

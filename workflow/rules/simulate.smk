@@ -4,13 +4,14 @@
 
 
 rule simulate:
-    """One scene -> one result NetCDF (`bumpsim run`)."""
+    """One scene -> one result NetCDF (`bumpsim run`): the trajectory cases, and the mixed
+    samples that are recorded (the same scene as in their batch)."""
     input:
         lambda wc: SCENE_FILES.get(wc.experiment, {}).get(wc.case, []),
     output:
         f"{RES}/{{experiment}}/runs/{{case}}.nc",
     params:
-        sets=lambda wc: set_args(CASES[wc.experiment][wc.case]),
+        sets=lambda wc: set_args(scene_overrides(wc)),
         cli=BUMPSIM,
     log:
         f"{LOG}/simulate/{{experiment}}/{{case}}.log",

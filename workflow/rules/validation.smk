@@ -26,4 +26,4 @@ rule validation:
     input:
         summary('validation'),
         figure_files("validation"),
-        [f"{RES}/recordings/validation.rrd"] if RECORD and "validation" in RECORDED else [],
+        recordings("validation"),

@@ -14,6 +14,7 @@ definitions:
     propertyNames: {pattern: "^[a-z_]+(\\.[a-z_]+)+$"}
     additionalProperties: {type: [number, string, boolean, integer]}
   speed: {type: number, exclusiveMinimum: 0}
+  dts: {type: array, minItems: 1, uniqueItems: true, items: {type: number, exclusiveMinimum: 0}}
   beta: {type: number, minimum: 0, exclusiveMaximum: 1}
   betas: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/definitions/beta"}}
   methods:
@@ -26,6 +27,9 @@ properties:
   cli:
     type: string
     description: "command that runs the bumpsim CLI (default: bumpsim on PATH, else next to the Python running snakemake)"
+  python:
+    type: string
+    description: "Python that runs bench/work_precision.py (default: the Python running snakemake; with --sdm conda: python)"
   experiments:
     type: object
     additionalProperties: false
@@ -39,6 +43,7 @@ properties:
       mixed: {type: boolean, default: true}
       conventions: {type: boolean, default: true}
       clumps: {$ref: "#/definitions/switch", default: auto}
+      work_precision: {type: boolean, default: true}
   recordings: {$ref: "#/definitions/switch", default: auto}
   comparison: {type: boolean, default: true}
   benchmarks: {type: boolean, default: true}
@@ -167,4 +172,24 @@ properties:
         uniqueItems: true
         items: {enum: [validation, damping, energy_loss, energy_budget, gap_sweep, clumps]}
         default: [validation, damping, energy_budget, clumps]
+      mixed_samples:
+        description: "mixed samples recorded (both gap readings in one recording), each < mixed.samples"
+        type: array
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
+        default: [0, 1, 2]
       fps: {type: number, minimum: 0, default: 60}
+  work_precision:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      dem_dt: {$ref: "#/definitions/dts", default: [1.0e-4, 1.0e-5, 1.0e-6]}
+      paper_dt: {$ref: "#/definitions/dts", default: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6]}
+      dt_ref: {type: number, exclusiveMinimum: 0, default: 5.0e-7}
+      scenes:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [validation, mixed]}
+        default: [validation, mixed]
