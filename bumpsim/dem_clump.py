@@ -475,7 +475,10 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             status = UNSTABLE
         elif status == RUNNING:
             speed = math.sqrt(vx * vx + vy * vy + (w * lever_max) ** 2)
-            if speed < rest_speed and nc > 0:
+            # a disc on discs rests only leaning on two contacts (as dem.py: one frictionless
+            # contact is a crest balance); a clump's resting state is judged by the local-minimum
+            # test instead
+            if speed < rest_speed and (nc >= 2 or (local_min_test and nc > 0)):
                 u_left = mass * gravity * (crest_left[i] - y0)
                 u_right = mass * gravity * (crest_right[i] - y0)
                 trapped = e_m < u_left and e_m < u_right
