@@ -9,7 +9,7 @@ from . import dem
 from .contact import DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES
 from .scene import Scene, load_scene
 from .trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS, STATUS_NAMES,
-                         Trajectory)
+                         UNSTABLE, Trajectory)
 
 #: impacts recorded per run at most (further ones are counted in ``steps`` but not listed)
 MAX_IMPACTS = 100_000
@@ -25,6 +25,23 @@ def dem_arrays(scene: Scene) -> dict:
                 damp=scene.damping_factor(),
                 max_overlap=0.5 * np.minimum(scene.body_radius, scene.base_r),
                 lo=lo, hi=hi, crest_left=crest_l, crest_right=crest_r)
+
+
+def unstable_reason(scene: Scene) -> str:
+    """A likely cause, in words, of a DEM run that ended ``unstable`` (for the user)."""
+    k = scene.stiffness()[scene.start_index]
+    weight = scene.body_mass * scene.gravity
+    sag = (weight / k) ** (2.0 / 3.0) if scene.contact["law"] == "hertz" else weight / k
+    limit = 0.5 * min(scene.body_radius, float(scene.base_r[scene.start_index]))
+    if sag > limit:
+        key = "contact.shear_modulus" if scene.contact["law"] == "hertz" else "contact.stiffness"
+        return (f"contact too soft: the body's weight alone overlaps {sag:.3g} m, more than half "
+                f"the smaller radius ({limit:.3g} m); raise {key}")
+    if scene.time_step() > scene.stable_time_step():
+        return (f"time step {scene.time_step():.3g} s exceeds the estimated stable limit "
+                f"{scene.stable_time_step():.3g} s; lower solver.dt")
+    return ("the energy ledger grew beyond 1 % of the exchangeable energy, or the state became "
+            "non-finite: lower solver.dt (or solver.dt_safety)")
 
 
 def simulate_dem(scene: Scene, x0=None, y0=None, vx0=None, vy0=None) -> Trajectory:
@@ -53,7 +70,8 @@ def simulate_dem(scene: Scene, x0=None, y0=None, vx0=None, vy0=None) -> Trajecto
         impacts={name: impacts[:n_i, k].copy() for k, name in enumerate(IMPACT_FIELDS)},
         status=STATUS_NAMES[int(status)], steps=int(steps), wall_seconds=wall,
         extra_attrs={"dt": scene.time_step(), "dt_stable_estimate": scene.stable_time_step(),
-                     "impacts_truncated": int(n_i >= MAX_IMPACTS)},
+                     "impacts_truncated": int(n_i >= MAX_IMPACTS),
+                     "status_reason": unstable_reason(scene) if status == UNSTABLE else ""},
     )
 
 

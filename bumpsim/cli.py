@@ -20,6 +20,9 @@ def _cmd_run(args) -> int:
     scene = load_scene(args.scene, args.set)
     ds = run(scene)
     write_netcdf(ds, args.output)
+    if ds.attrs.get("status_reason"):
+        print(f"bumpsim: warning: run ended {ds.attrs['status']}: {ds.attrs['status_reason']}",
+              file=sys.stderr)
     if not args.quiet:
         a = ds.attrs
         print(f"{args.output}: status={a['status']} S_stop={a['S_stop']:.6g} m "

@@ -613,6 +613,8 @@ def simulate_clump(scene, x0=None, y0=None, vx0=None, vy0=None, omega0=0.0, thet
     (``E_β = 0``, ``U`` referred to the settled height). The start actually used is returned
     in ``extra_attrs`` (``x_start``, ``y_start``, ``theta_start``).
     """
+    from .api import unstable_reason
+
     import time
 
     from .trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS, STATUS_NAMES,
@@ -665,5 +667,6 @@ def simulate_clump(scene, x0=None, y0=None, vx0=None, vy0=None, omega0=0.0, thet
                      "body_clump": body.name, "body_inertia": a["inertia"],
                      "base_clump": scene.base_clump.name if scene.base_clump is not None else "A",
                      "x_start": x0, "y_start": y0, "theta_start": theta0,
-                     "start_trough": scene.start_trough, "settle_steps": int(settle_steps)},
+                     "start_trough": scene.start_trough, "settle_steps": int(settle_steps),
+                     "status_reason": (unstable_reason(scene) if status == UNSTABLE else "")},
     )

@@ -110,6 +110,16 @@ def test_too_large_time_step_is_reported_not_nan():
     assert scene.notes and "stable" in scene.notes[0]
     ds = bumpsim.run(scene)
     assert ds.attrs["status"] == "unstable"
+    assert "stable limit" in ds.attrs["status_reason"]
     assert_no_nan(ds)
+
+
+def test_too_soft_contact_is_reported():
+    ds = run(contact={"law": "linear", "stiffness": 1e3})
+    assert ds.attrs["status"] == "unstable"
+    assert "too soft" in ds.attrs["status_reason"] and "contact.stiffness" in \
+        ds.attrs["status_reason"]
+    assert_no_nan(ds)
+    assert run().attrs["status_reason"] == ""
 
 
