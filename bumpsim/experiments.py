@@ -205,11 +205,19 @@ def run_batch(scene=None, overrides=(), sweeps=(), runs_dir=None, collision_inde
 
 
 # --------------------------------------------------------------------------------- metrics
-def head_on_angle(angle: np.ndarray) -> np.ndarray:
-    """Collision angle mirrored to ``[π/2, π]``: a body arriving from the right (thrown back,
-    γ^c < π/2) is measured like one arriving from the left, so larger = more head-on."""
+def head_on_angle(angle: np.ndarray, vx=None) -> np.ndarray:
+    """Collision angle as seen by a body arriving from the left, so larger = more head-on:
+    ``γ^c`` for a body moving right (``vx > 0``), ``π − γ^c`` for one moving left (thrown
+    back). ``vx``: v_x just before each collision; where it is 0 or not given, the angle decides
+    (``γ^c < π/2`` taken as an arrival from the right). A body moving right that first touches a
+    disc beyond its top (``γ^c < π/2``, a glancing landing) keeps ``γ^c < π/2``; mirroring it
+    would make it look head-on."""
     angle = np.asarray(angle, dtype=np.float64)
-    return np.where(angle >= 0.5 * np.pi, angle, np.pi - angle)
+    by_angle = np.where(angle >= 0.5 * np.pi, angle, np.pi - angle)
+    if vx is None:
+        return by_angle
+    vx = np.broadcast_to(np.asarray(vx, dtype=np.float64), angle.shape)
+    return np.where(vx > 0, angle, np.where(vx < 0, np.pi - angle, by_angle))
 
 
 def trough_x(base_x: np.ndarray, base_r: np.ndarray, body_radius: float, disc: int,
@@ -255,7 +263,8 @@ def run_metrics(ds: xr.Dataset, collision_index: int = 15, config: dict | None =
     - ``discs_passed``: forward (S_stop ≥ 0), ``rest_trough − start_disc + 1`` (from disc 1 to a
       rest between discs 19 and 20 is 19, the paper's count); backward, ``start_disc −
       rest_trough``.
-    - collision angles are taken head-on (:func:`head_on_angle`); ``S_gamma_max`` is the
+    - collision angles are taken head-on (:func:`head_on_angle`, by the sign of v_x before
+      each collision); ``S_gamma_max`` is the
       displacement of the trough of the largest one (:func:`trough_x`), ``L_r = S_gamma_max /
       S_stop`` (eq. 45, both from the start).
     - ``dE_k``/``E_dissipated_k``: the k-th primary collision (``collision_index``, 1-based),
@@ -280,7 +289,7 @@ def run_metrics(ds: xr.Dataset, collision_index: int = 15, config: dict | None =
     n_c = len(coll_angle)
     coll_disc = ds["collision_disc"].values.astype(int)
     coll_x = ds["collision_x"].values
-    head = head_on_angle(coll_angle)
+    head = head_on_angle(coll_angle, ds["collision_vx_before"].values)
     troughs = np.array([trough_x(base_x, base_r, body_r, int(d) - 1, bool(g >= 0.5 * np.pi))
                         for d, g in zip(coll_disc, coll_angle)]) - x0
     m = dict.fromkeys(METRICS, np.nan)
@@ -313,7 +322,9 @@ def run_metrics(ds: xr.Dataset, collision_index: int = 15, config: dict | None =
     imp_disc = ds["impact_disc"].values.astype(int) if "impact_disc" in ds else np.array([], int)
     imp_t = ds["impact_t"].values if "impact_t" in ds else np.array([])
     first = np.full(FIRST_DISCS, -1, dtype=np.int64)
-    step = 1 if s_stop >= 0 else -1
+    # the direction the body set off in (v0), not the side where it ended up
+    vx0 = float(ds["vx"].values[0]) if ds.sizes.get("time", 0) else 0.0
+    step = 1 if (vx0 > 0 or (vx0 == 0 and s_stop >= 0)) else -1
     for n in range(FIRST_DISCS):
         disc = start + step * (n + 1)
         nxt = np.nonzero(coll_disc == disc + step)[0]

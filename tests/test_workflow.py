@@ -240,7 +240,8 @@ def test_batch_summary_metrics_and_concat(tmp_path):
     assert np.isfinite(both["collision_S"].values[0, :n]).all()
     assert np.isnan(both["collision_S"].values[0, n:]).all()
     # L_r from the trough of the largest head-on collision angle (eq. 45)
-    i = int(np.nanargmax(ex.head_on_angle(both["collision_angle"].values[0, :n])))
+    i = int(np.nanargmax(ex.head_on_angle(both["collision_angle"].values[0, :n],
+                                          both["collision_vx_before"].values[0, :n])))
     assert both["S_gamma_max"].values[0] == pytest.approx(both["collision_trough_S"].values[0, i])
     assert both["L_r"].values[0] == pytest.approx(both["S_gamma_max"].values[0]
                                                   / both["S_stop"].values[0])

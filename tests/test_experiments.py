@@ -1,0 +1,46 @@
+"""Per-run metrics of bumpsim.experiments (collision angles, first-disc impact counts)."""
+import numpy as np
+import pytest
+
+from bumpsim import experiments as ex
+
+
+@pytest.fixture(scope="module")
+def event_run():
+    """The validation scene, event solver (fast; forward travel, 19 primary collisions)."""
+    from bumpsim.api import run
+    from bumpsim.scene import load_scene
+
+    return run(load_scene(None, ["solver.method=event"]))
+
+
+def test_head_on_angle_follows_the_direction_of_motion():
+    a = np.array([0.7, 0.45, 0.55, 0.3]) * np.pi
+    vx = np.array([0.5, 0.5, -0.5, -0.5])
+    # moving right: gamma^c as measured (a landing beyond a crest stays < pi/2, not head-on);
+    # moving left: mirrored, pi - gamma^c
+    np.testing.assert_allclose(ex.head_on_angle(a, vx), np.array([0.7, 0.45, 0.45, 0.7]) * np.pi)
+    # without velocities: the angle decides (the old behaviour)
+    np.testing.assert_allclose(ex.head_on_angle(a), np.array([0.7, 0.55, 0.55, 0.7]) * np.pi)
+
+
+def test_mean_collision_angle_does_not_mirror_a_forward_glancing_landing(event_run):
+    ds = event_run.copy(deep=True)
+    ang = ds["collision_angle"].values.copy()
+    assert (ds["collision_vx_before"].values > 0).all() and (ang > 0.5 * np.pi).all()
+    ang[3] = 0.45 * np.pi   # body moving right first touches disc 5 just beyond its top
+    ds["collision_angle"].values[:] = ang
+    m, _ = ex.run_metrics(ds)
+    assert m["mean_collision_angle"] == pytest.approx(ang.mean())
+
+
+def test_first_impacts_counted_in_the_direction_of_the_start(event_run):
+    """The first discs are those met first (direction of v0), not those on the side where the
+    body ends up: a body thrown back behind its start disc still met discs 2, 3, 4 first."""
+    _, ragged = ex.run_metrics(event_run)
+    first = ragged["first_impacts"]
+    assert (first >= 1).all()
+    ds = event_run.copy(deep=True)
+    ds.attrs["S_stop"] = -0.05   # the same impacts, but an end behind the start
+    _, ragged2 = ex.run_metrics(ds)
+    np.testing.assert_array_equal(ragged2["first_impacts"], first)
