@@ -420,6 +420,34 @@ def _start_disc(start: dict, base_x, radii, r: float) -> tuple[int, np.ndarray]:
     return start_index, on_env
 
 
+def _make_scene(config: dict, base_x, radii, start_index: int, x0: float, y0: float,
+                on_env, **clump_fields) -> Scene:
+    """The :class:`Scene` of resolved arrays (masses per unit thickness), with a note when a
+    fixed DEM time step exceeds the stable estimate."""
+    body, surf = config["body"], config["surface"]
+    r = float(body["radius"])
+    scene = Scene(
+        config=config,
+        base_x=base_x,
+        base_r=radii,
+        base_mass=float(surf["density"]) * np.pi * radii ** 2,
+        body_radius=r,
+        body_mass=float(body["density"]) * math.pi * r ** 2,
+        start_index=start_index,
+        x0=x0,
+        y0=y0,
+        vx0=float(config["start"]["vx"]),
+        on_envelope=on_env if on_env is not None else surfaces.tops_on_envelope(base_x, radii, r),
+        **clump_fields,
+    )
+    if scene.solver["dt"] != "auto" and scene.solver["method"] == "dem":
+        limit = scene.stable_time_step()
+        if scene.solver["dt"] > limit:
+            scene.notes.append(f"solver.dt = {scene.solver['dt']} exceeds the estimated stable "
+                               f"limit {limit:.3g} s")
+    return scene
+
+
 def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> Scene:
     body, surf, start = config["body"], config["surface"], config["start"]
     radii, gaps = _resolve_surface(surf, base_dir)
@@ -439,7 +467,6 @@ def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> S
         raise SceneError(
             f"surface gap after base disc {hole + 1} = {float(gaps[hole])!r} m is wider than a body of "
             f"radius {r} can bridge: it would fall through the substrate")
-    n = len(radii)
     body_kind = _resolve_clump_keys(body, "body", True)
     base_kind = _resolve_clump_keys(surf, "surface", False)
     trough = start.get("trough")
@@ -448,26 +475,8 @@ def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> S
     if trough is not None or body_kind is not None or base_kind not in (None, "A"):
         return _resolve_clump_scene(config, base_x, radii, body_kind, base_kind, given_disc)
     start_index, on_env = _start_disc(start, base_x, radii, r)
-    rho_s = float(surf["density"])
-    scene = Scene(
-        config=config,
-        base_x=base_x,
-        base_r=radii,
-        base_mass=rho_s * np.pi * radii ** 2,
-        body_radius=r,
-        body_mass=float(body["density"]) * math.pi * r ** 2,
-        start_index=start_index,
-        x0=float(base_x[start_index]),
-        y0=r + float(radii[start_index]),
-        vx0=float(start["vx"]),
-        on_envelope=on_env,
-    )
-    if scene.solver["dt"] != "auto" and scene.solver["method"] == "dem":
-        limit = scene.stable_time_step()
-        if scene.solver["dt"] > limit:
-            scene.notes.append(f"solver.dt = {scene.solver['dt']} exceeds the estimated stable "
-                               f"limit {limit:.3g} s")
-    return scene
+    return _make_scene(config, base_x, radii, start_index, float(base_x[start_index]),
+                       r + float(radii[start_index]), on_env)
 
 
 def _resolve_clump_scene(config: dict, base_x, radii, body_kind, base_kind,
@@ -507,28 +516,6 @@ def _resolve_clump_scene(config: dict, base_x, radii, body_kind, base_kind,
     y0 = clumps.start_height(shape, theta0, x0, base_x, radii, base_clump)
     if not math.isfinite(y0):
         raise SceneError(f"start: no base disc below the body at x = {x0!r} m")
-    rho_s = float(surf["density"])
-    scene = Scene(
-        config=config,
-        base_x=base_x,
-        base_r=radii,
-        base_mass=rho_s * np.pi * radii ** 2,
-        body_radius=r,
-        body_mass=float(body["density"]) * math.pi * r ** 2,
-        start_index=start_index,
-        x0=x0,
-        y0=y0,
-        vx0=float(start["vx"]),
-        body_clump=body_clump,
-        base_clump=base_clump,
-        start_trough=int(trough or 0),
-        theta0=theta0,
-        on_envelope=(on_env if on_env is not None
-                     else surfaces.tops_on_envelope(base_x, radii, r)),
-    )
-    if scene.solver["dt"] != "auto":
-        limit = scene.stable_time_step()
-        if scene.solver["dt"] > limit:
-            scene.notes.append(f"solver.dt = {scene.solver['dt']} exceeds the estimated stable "
-                               f"limit {limit:.3g} s")
-    return scene
+    return _make_scene(config, base_x, radii, start_index, x0, y0, on_env,
+                       body_clump=body_clump, base_clump=base_clump,
+                       start_trough=int(trough or 0), theta0=theta0)

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
 
 # Run status codes shared by all kernels (plain ints so numba can use them as constants).
 RUNNING = 0

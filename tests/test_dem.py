@@ -5,7 +5,6 @@ import numpy as np
 import pytest
 
 import bumpsim
-from bumpsim.api import simulate_dem
 from bumpsim.surfaces import uniform_collision_angle
 from conftest import assert_no_nan
 

@@ -189,7 +189,7 @@ def test_detachment_where_centripetal_demand_equals_gravity():
     sol = solve_ivp(lambda t, u: [u[1], -G / R * math.cos(u[0])], (0, 1),
                     [math.pi / 2, -v0 / R], method="DOP853", rtol=1e-13, atol=1e-14,
                     events=normal_force)
-    t_d, (phi_ivp, phid_ivp) = sol.t_events[0][0], sol.y_events[0][0]
+    t_d, (phi_ivp, _) = sol.t_events[0][0], sol.y_events[0][0]
     assert phi_ivp == pytest.approx(phi_d, abs=1e-10)
     # independent flight from the detachment point to the first contact (brute force)
     px, py = X0 + R * math.cos(phi_d), R * math.sin(phi_d)

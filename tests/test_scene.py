@@ -4,7 +4,6 @@ import math
 import numpy as np
 import pytest
 
-import bumpsim
 from bumpsim import surfaces
 from bumpsim.scene import SceneError, load_scene
 
