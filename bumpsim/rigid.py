@@ -30,6 +30,7 @@ import numba
 import numpy as np
 from scipy import special
 
+from . import surfaces
 from .trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, OFF_SUBSTRATE, REST, RUNNING,
                          SAMPLE_FIELDS, STATUS_NAMES, T_MAX, UNSTABLE, Trajectory)
 
@@ -76,22 +77,7 @@ class CentroidProfile:
         self.reach = body_radius + base_r
         self.x_lo, self.x_hi = float(base_x[0]), float(base_x[-1])
         xs, R = base_x, self.reach
-
-        def cross(i, k):  # x where circle k (right) starts to dominate circle i (left)
-            return 0.5 * (xs[i] + xs[k]) + 0.5 * (R[i] - R[k]) * (R[i] + R[k]) / (xs[k] - xs[i])
-
-        stack: list[int] = []
-        for k in range(len(xs)):
-            while len(stack) >= 2 and cross(stack[-2], k) <= cross(stack[-2], stack[-1]):
-                stack.pop()
-            stack.append(k)
-        # clip to the substrate [x_1, x_N]
-        bounds = [-math.inf] + [cross(a, b) for a, b in zip(stack[:-1], stack[1:])] + [math.inf]
-        arcs = []
-        for n, k in enumerate(stack):
-            lo, hi = max(bounds[n], self.x_lo), min(bounds[n + 1], self.x_hi)
-            if hi > lo or (len(xs) == 1):
-                arcs.append((k, lo, hi))
+        arcs = surfaces.centroid_arcs(base_x, base_r, self.body_radius)
         self.disc = np.array([a[0] for a in arcs], dtype=np.int64)
         self.xl = np.array([a[1] for a in arcs])
         self.xr = np.array([a[2] for a in arcs])

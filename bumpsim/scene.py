@@ -465,8 +465,8 @@ def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> S
     hole = surfaces.uncovered_span(base_x, radii, r)
     if hole is not None:
         raise SceneError(
-            f"surface gap after base disc {hole + 1} = {float(gaps[hole])!r} m is wider than a body of "
-            f"radius {r} can bridge: it would fall through the substrate")
+            f"surface gap after base disc {hole + 1} = {float(gaps[hole])!r} m is too wide for a "
+            f"body of radius {r}: it would fall through the substrate")
     body_kind = _resolve_clump_keys(body, "body", True)
     base_kind = _resolve_clump_keys(surf, "surface", False)
     trough = start.get("trough")

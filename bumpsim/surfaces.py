@@ -99,10 +99,10 @@ def profile_pieces(base_x: np.ndarray, base_r: np.ndarray) -> list[tuple[int, fl
     hull: list[int] = []
 
     xs = np.asarray(base_x, dtype=np.float64)
-    r2 = np.asarray(base_r, dtype=np.float64) ** 2
+    rs = np.asarray(base_r, dtype=np.float64)
 
     def cross(a, b):  # x where line a meets line b (x_b > x_a), in a cancellation-free form
-        return 0.5 * (xs[a] + xs[b]) + (r2[a] - r2[b]) / (2.0 * (xs[b] - xs[a]))
+        return 0.5 * (xs[a] + xs[b]) + 0.5 * (rs[a] - rs[b]) * (rs[a] + rs[b]) / (xs[b] - xs[a])
 
     for j in range(len(xs)):
         while len(hull) >= 2 and cross(hull[-2], j) <= cross(hull[-2], hull[-1]):
@@ -180,16 +180,34 @@ def tops_on_envelope(base_x: np.ndarray, base_r: np.ndarray, body_radius: float)
     return on
 
 
-def uncovered_span(base_x: np.ndarray, base_r: np.ndarray, body_radius: float):
-    """First index j (0-based) where consecutive centroid circles fail to meet, or None.
+def centroid_arcs(base_x: np.ndarray, base_r: np.ndarray, body_radius: float
+                  ) -> list[tuple[int, float, float]]:
+    """Arcs of the centroid profile (paper §2.3.1, Fig. 4): the upper envelope of the circles
+    ``R_j = r + r_j`` about the base centres, as ``(j, a, b)`` = circle j is highest on
+    ``[a, b]``, clipped to the substrate ``[x_1, x_N]``. Consecutive arcs meet at a corner
+    (``b`` of one = ``a`` of the next), possibly formed by non-adjacent discs; a disc wholly
+    below its neighbours' envelope has no arc. Where consecutive arcs do not meet, the circles
+    leave a hole the body would fall through."""
+    lo, hi = float(base_x[0]), float(base_x[-1])
+    arcs = []
+    for j, a, b in profile_pieces(base_x, body_radius + np.asarray(base_r, dtype=np.float64)):
+        a, b = max(a, lo), min(b, hi)
+        if b > a or len(base_x) == 1:
+            arcs.append((j, a, b))
+    return arcs
 
-    The body can bridge the row only if the union of the intervals ``[x_j − R_j, x_j + R_j]``
-    covers ``[x_1, x_N]``; otherwise it would fall through a gap.
+
+def uncovered_span(base_x: np.ndarray, base_r: np.ndarray, body_radius: float):
+    """0-based disc j after which consecutive centroid arcs fail to meet, or None.
+
+    The body can bridge the row only if the centroid circles ``R_j = r + r_j`` leave no hole
+    between ``x_1`` and ``x_N``; otherwise it would fall through a gap.
     """
-    reach = body_radius + base_r
-    right = np.maximum.accumulate(base_x + reach)
-    bad = np.nonzero(right[:-1] <= (base_x - reach)[1:])[0]
-    return int(bad[0]) if len(bad) else None
+    arcs = centroid_arcs(base_x, base_r, body_radius)
+    for (j, _a, b), (_k, a2, _b2) in zip(arcs[:-1], arcs[1:]):
+        if a2 - b > 1e-12 * max(1.0, abs(b)):
+            return j
+    return None
 
 
 def read_profile_csv(path: str) -> tuple[np.ndarray, np.ndarray]:

@@ -108,7 +108,7 @@ BAD = [
     ({"surface": {"kind": "explicit", "radii": [0.05, 0.05, 0.05], "gaps": [0.0]}},
      "surface.gaps has 1 values"),
     ({"surface": {"kind": "explicit", "radii": [0.05, 0.05], "gaps": [5.0]}},
-     "wider than a body"),
+     "would fall through"),
     ({"gravity": float("nan")}, "gravity"),
     ({"surface": {"radii": [0.1, 0.1]}}, "surface.radii is only used"),
 ]
