@@ -76,7 +76,8 @@ def expected_outputs(work: Path):
             "fig17_mixed_gaps", "fig18_mixed_energy", "fig19_mixed_lr",
             "conventions_S_stop_vs_beta"]
     if list((ROOT / "config" / "scenes" / "clumps").glob("*.yaml")):
-        figs += ["fig21_clumps_vx", "fig22_clumps_ebeta", "fig23_clumps_omega"]
+        figs += ["fig20_clumps_geometry", "fig21_clumps_vx", "fig22_clumps_ebeta",
+                 "fig23_clumps_omega"]
     figs += ["work_precision"]
     sums = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions"]
     return res, figs, sums

@@ -63,3 +63,54 @@ def fig_clumps_omega(inputs):
     return _plot(inputs, "omega", r"angular velocity $\omega$ (rad/s, anticlockwise +)",
                  r"Fig. 23 — clumps, rotation free ($v_x^0$ = 0.5 m/s, $\beta_n$ = 0.9)",
                  "free")
+
+
+@figure("clumps_geometry", "Fig. 20: clumps A, B, C (equal area) and a clump resting on a B2 "
+        "substrate")
+def fig_clumps_geometry(inputs):
+    """Fig. 20: the moving clumps A, B, C drawn from their exact geometry (area-equivalent
+    radius of the runs' body; dashed: the equivalent circle), and B1 placed in a trough of a B2
+    substrate as the clump runs start (docs/clumps.md)."""
+    import math
+
+    import numpy as np
+
+    from .. import clumps
+    from ..result import open_result
+
+    radius, base_r = 0.3, 0.05
+    for path in inputs[:1]:
+        ds = open_result(path)
+        radius = float(ds.attrs.get("body_radius", radius))
+        base_r = float(ds["base_r"].values[0])
+    fig, axes = plt.subplots(1, 4, figsize=(13, 3.6), gridspec_kw={"width_ratios": [1, 1, 1, 2]})
+    for ax, kind in zip(axes[:3], "ABC"):
+        c = clumps.make_clump(kind, radius)
+        clumps.draw(ax, c, color="tab:blue", lw=1.0)
+        ax.add_patch(plt.Circle((0, 0), radius, fill=False, ls="--", color="0.5", lw=0.8))
+        ax.set_title(f"clump {kind}: {c.n_discs} disc(s)\n"
+                     f"I = {c.inertia(2000.0):.2f} kg m² (ρ = 2000)")
+        lim = 1.15 * c.bounding_radius
+        ax.set_xlim(-lim, lim)
+        ax.set_ylim(-lim, lim)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x (m)")
+    axes[0].set_ylabel("y (m)")
+    ax = axes[3]
+    template = clumps.make_clump("B", 1.0)
+    base_x = base_r + 2 * base_r * np.arange(8)
+    ex, ey, er, _, _ = clumps.base_discs(base_x, np.full(8, base_r), template)
+    for x, y, r in zip(ex, ey, er):
+        ax.add_patch(plt.Circle((x, y), r, color="0.6"))
+    body = clumps.make_clump("B", radius)
+    x0 = 0.5 * (base_x[3] + base_x[4])
+    y0 = clumps.start_height(body, 0.0, x0, base_x, np.full(8, base_r), template)
+    if math.isfinite(y0):
+        clumps.draw(ax, body, x0, y0, color="tab:blue", lw=1.0)
+    ax.set_xlim(base_x[0] - base_r, base_x[-1] + base_r)
+    ax.set_ylim(-base_r, y0 + 1.2 * body.bounding_radius if math.isfinite(y0) else 1.0)
+    ax.set_aspect("equal")
+    ax.set_title("B1 placed in trough 4 of a B2 substrate")
+    ax.set_xlabel("x (m)")
+    fig.suptitle("Fig. 20 — clumps of equal area (PFC clump replace)")
+    return fig

@@ -284,7 +284,8 @@ FIGURES = {
     "mixed": ("summary", {"fig16_mixed_radii": "mixed_radii", "fig17_mixed_gaps": "mixed_gaps",
                           "fig18_mixed_energy": "mixed_energy", "fig19_mixed_lr": "mixed_lr"}),
     "conventions": ("summary", {"conventions_S_stop_vs_beta": "conventions"}),
-    "clumps": ("runs", {"fig21_clumps_vx": "clumps_vx", "fig22_clumps_ebeta": "clumps_ebeta",
+    "clumps": ("runs", {"fig20_clumps_geometry": "clumps_geometry",
+                        "fig21_clumps_vx": "clumps_vx", "fig22_clumps_ebeta": "clumps_ebeta",
                         "fig23_clumps_omega": "clumps_omega"}),
 }
 
