@@ -23,34 +23,24 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import bumpsim  # noqa: E402
-from bumpsim.api import MAX_IMPACTS, dem_arrays  # noqa: E402
-from bumpsim.contact import DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES  # noqa: E402
+from bumpsim.solvers import setup  # noqa: E402
+from bumpsim.solvers.driver import disc_arrays, disc_kernel_args  # noqa: E402
 
 
 def kernel_args(scene, *, dt=None, t_max=None, output_every=None, rest_speed=None,
                 full_scan=False, arrays=None):
-    """Positional arguments of :func:`bumpsim.dem.run_disc` for ``scene`` (as
-    :func:`bumpsim.api.simulate_dem` builds them), with optional overrides.
+    """Positional arguments of :func:`bumpsim.solvers.dem_disc.run_disc` for ``scene`` (as
+    :func:`bumpsim.solvers.driver.simulate_disc` builds them), with optional overrides.
 
     ``full_scan``: contact search over *all* base discs at every step (lo = 0, hi = N-1) instead
     of the discs that can reach the body's interval. ``rest_speed = 0`` disables the rest test.
     """
-    c, s = scene.contact, scene.solver
-    a = dem_arrays(scene) if arrays is None else arrays
-    lo, hi = a["lo"], a["hi"]
+    a = disc_arrays(scene) if arrays is None else arrays
     if full_scan:
-        lo = np.zeros_like(lo)
-        hi = np.full_like(hi, len(scene.base_x) - 1)
-    return (a["base_x"], a["reach"], a["stiffness"], a["damp"], a["max_overlap"], lo, hi,
-            a["crest_left"], a["crest_right"], LAW_CODES[c["law"]],
-            STIFFNESS_CODES[c["dashpot_stiffness"]], DASHPOT_CODES[c["dashpot"]],
-            scene.body_mass, scene.gravity, float(scene.x0), float(scene.y0), float(scene.vx0),
-            float(scene.vy0), scene.start_index,
-            float(scene.time_step() if dt is None else dt),
-            float(s["t_max"] if t_max is None else t_max),
-            float(s["output_every"] if output_every is None else output_every),
-            float(s["rest_speed"] if rest_speed is None else rest_speed),
-            float(s["rest_time"]), MAX_IMPACTS)
+        a = dict(a, lo=np.zeros_like(a["lo"]), hi=np.full_like(a["hi"], len(scene.base_x) - 1))
+    return disc_kernel_args(scene, a, setup.time_step(scene) if dt is None else dt, scene.x0,
+                            scene.y0, scene.vx0, scene.vy0, t_max=t_max,
+                            output_every=output_every, rest_speed=rest_speed)
 
 
 def time_call(fn, args, repeats=5, warmup=True):

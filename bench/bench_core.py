@@ -7,10 +7,11 @@ Writes ``bench/results/core.json`` and ``bench/results/core.md``.
 
 - *before* is the kernel as first committed (commit 6139786, read from git history into a
   temporary module, see :func:`baseline_kernel`), *after* is
-  ``bumpsim.dem``; both run the same arguments interleaved, and their outputs are checked to be
-  bitwise identical.
+  ``bumpsim.solvers.dem_disc`` (its gravity given as the vector ``(0, −g)`` and the guard's floor,
+  :func:`legacy_args` maps them back); both run the same arguments interleaved, and their
+  outputs are checked to be bitwise identical.
 - cost per step for 100, 10⁴ and 10⁶ base discs (the validation scene on a longer row): the
-  kernel only (the scene's and ``dem_arrays``' O(N) set-up in Python is reported beside it).
+  kernel only (the scene's and ``disc_arrays``' O(N) set-up in Python is reported beside it).
 """
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ import numpy as np
 
 from _common import (bumpsim, interleaved, kernel_args, machine, md_table, same_output,
                      write_json, write_text)
-from bumpsim import dem
+from bumpsim.solvers import dem_disc as dem
 
 SCENES = {
     "validation (β=0.5, v0=0.5)": {},
@@ -58,8 +59,25 @@ def baseline_kernel():
     return module
 
 
+def legacy_args(args):
+    """The first kernel's arguments from today's: ``(..., mass, g_x, g_y, y_floor, x0, ...)``
+    becomes ``(..., mass, g, x0, ...)`` (g_x = 0; the floor was computed inside)."""
+    assert args[13] == 0.0
+    return args[:13] + (-args[14],) + args[16:]
+
+
+class _Legacy:
+    """The baseline kernel behind today's argument list."""
+
+    def __init__(self, module):
+        self._run = module.run_disc
+
+    def run_disc(self, *args):
+        return self._run(*legacy_args(args))
+
+
 def before_after(repeats):
-    v0 = baseline_kernel()
+    v0 = _Legacy(baseline_kernel())
 
     rows = []
     for name, cfg in SCENES.items():
@@ -85,7 +103,7 @@ def before_after(repeats):
 def substrate_scaling(repeats, counts):
     """Kernel cost per step for each substrate length; the lengths are run interleaved (round
     robin) so that machine load hits them alike."""
-    v0 = baseline_kernel()
+    v0 = _Legacy(baseline_kernel())
 
     cases = []
     for n in counts:

@@ -37,6 +37,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from _common import ROOT, bumpsim, machine, md_table, write_json, write_text
+from bumpsim.solvers import setup
 from work_precision import first_passage
 
 DECK = ROOT / "bench" / "lammps" / "validation.in"
@@ -69,7 +70,7 @@ def mapping(scene):
 
 def run_lammps(scene, t_end, every=100, lmp="lmp"):
     m = mapping(scene)
-    dt = scene.time_step()
+    dt = setup.time_step(scene)
     nsteps = int(math.ceil(t_end / dt))
     with tempfile.TemporaryDirectory() as tmp:
         traj = Path(tmp) / "traj.txt"
@@ -114,7 +115,7 @@ def compare(damping_mass, dashpot, lmp="lmp", dt_safety=0.005):
     vx_b_at_l = np.interp(lm["t"], ds["t"].values, ds["vx"].values)
     t_ok = lm["t"] <= ds["t"].values[-1]
     rms_t = float(np.sqrt(np.mean((vx_b_at_l[t_ok] - lm["vx"][t_ok]) ** 2)))
-    rec = {"damping_mass": damping_mass, "dashpot": dashpot, "dt": sc.time_step(),
+    rec = {"damping_mass": damping_mass, "dashpot": dashpot, "dt": setup.time_step(sc),
            "bumpsim_status": ds.attrs["status"], "bumpsim_S_stop": float(ds.attrs["S_stop"]),
            "bumpsim_rest_trough": int(ds.attrs["rest_trough"]),
            "bumpsim_steps": int(ds.attrs["steps"]), "bumpsim_kernel_s": float(np.median(walls)),

@@ -16,7 +16,8 @@ import time
 import numpy as np
 
 from _common import bumpsim, kernel_args, machine, md_table, write_json, write_text
-from bumpsim import dem
+from bumpsim.solvers import dem_disc as dem
+from bumpsim.solvers import setup
 
 MIXED = {"surface": {"kind": "mixed", "count": 80, "seed": 2019, "radius_mean": 0.04,
                      "radius_sd": 0.01, "gap_mean": 0.02, "gap_sd": 0.0065},
@@ -59,7 +60,7 @@ def on_off(repeats):
         pair(f"contact search near the body (N = {n})", sc, kernel_args(sc),
              kernel_args(sc, full_scan=True), "off: every base disc tested every step")
     sc = bumpsim.load_scene()
-    dt = sc.time_step()
+    dt = setup.time_step(sc)
     a_on, a_off = kernel_args(sc), kernel_args(sc, output_every=0.5 * dt)
     pair("decimated output (every 1e-3 s)", sc, a_on, a_off, "off: a sample every step")
     a_off = kernel_args(sc, rest_speed=0.0)
@@ -93,7 +94,7 @@ def adaptive_potential():
     """
     sc = bumpsim.load_scene({"solver": {"output_every": 1e-4}})
     ds = bumpsim.run(sc)
-    K = float(sc.stiffness().max())
+    K = float(setup.stiffness(sc).max())
     m = sc.body_mass
     e_s = np.maximum(ds["E_s"].values, 0.0)
     delta = (e_s / (0.4 * K)) ** 0.4
@@ -151,7 +152,7 @@ def batch_throughput(n_runs):
 # ------------------------------------------------------------------------------ scaling
 def substrate_scaling(counts):
     from bumpsim.result import to_dataset
-    from bumpsim.api import simulate_dem
+    from bumpsim.solvers.driver import simulate_disc as simulate_dem
 
     rows = []
     for n in counts:

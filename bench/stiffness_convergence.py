@@ -3,7 +3,7 @@ as the shear modulus G grows (SPEC §3, §7; issue 3). See docs/stiffness_conver
 
 For each case (v0, β) of the validation scene, each ``damping_mass`` convention and each G, one
 DEM run (``dt: auto``, which scales as G^{-2/5}) is compared with the ``event`` run whose
-per-disc restitution is the e the same DEM law really produces (``Scene.restitution()``):
+per-disc restitution is the e the same DEM law really produces (``bumpsim.solvers.setup.restitution``):
 
 * ``S_stop`` and ``rest_trough`` (full runs to rest);
 * ``S_turn``: the first turning point (first zero of v_x; the event solver's exact
@@ -139,7 +139,9 @@ def sag_energy(scene) -> float:
     sinks by δ_s = (m g/K)^{2/3}, losing m g δ_s of potential and storing (2/5) m g δ_s of strain
     energy, so the DEM passes a crest with (3/5) m g δ_s less mechanical energy than the rigid
     body (and rests in a trough that much lower). Shifts the trough window of the DEM."""
-    K = float(np.max(scene.stiffness()))
+    from bumpsim.solvers import setup
+
+    K = float(np.max(setup.stiffness(scene)))
     w = scene.body_mass * scene.gravity
     return 0.6 * w * (w / K) ** (2.0 / 3.0)
 
@@ -153,6 +155,7 @@ def run_one(G: float, v0: float, beta: float, damping_mass: str, method: str,
     """Full run (to rest) and fine run (to just past the first turn) of one solver."""
     from bumpsim.api import simulate
     from bumpsim.scene import load_scene
+    from bumpsim.solvers import setup
 
     scene = load_scene(scene_dict(G, v0, beta, damping_mass, method, dashpot=dashpot))
     t0 = time.perf_counter()
@@ -172,8 +175,8 @@ def run_one(G: float, v0: float, beta: float, damping_mass: str, method: str,
                 S_stop=x_end - scene.x0, rest_trough=rest_trough(scene, x_end),
                 S_turn=x_turn_exact - scene.x0, S_turn_sampled=x_turn - scene.x0,
                 t_turn=t_turn, steps=full.steps, wall=full.wall_seconds, wall_full=wall_full,
-                dt=scene.time_step() if method == "dem" else math.nan,
-                e=float(scene.restitution()[1]) if method == "event" else math.nan,
+                dt=setup.time_step(scene) if method == "dem" else math.nan,
+                e=float(setup.restitution(scene)[1]) if method == "event" else math.nan,
                 collisions=collision_table(full))
 
 

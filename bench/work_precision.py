@@ -40,6 +40,7 @@ import time
 import numpy as np
 
 from _common import RESULTS, bumpsim, machine, md_table, write_text
+from bumpsim.solvers import setup
 
 DT_REF = 2.5e-8
 DEM_DTS = [1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7, 1e-7]
@@ -137,7 +138,7 @@ def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None)
                 "ref_rms_vx_richardson": rms_vx(ref2, curve) / 3,
                 "ref_energy_residual": float(ref.attrs["energy_residual"])}
         print(f"  reference done in {time.perf_counter() - t0:.0f} s: {info}", flush=True)
-        auto = bumpsim.load_scene(_cfg(base, {})).time_step()
+        auto = setup.time_step(bumpsim.load_scene(_cfg(base, {})))
         for dt in dem_dts + [auto]:
             ds, wall = run_timed(base, {"dt": dt})
             record(rows, scene, "dem_auto" if dt == auto else "dem", dt, ds, wall,

@@ -20,7 +20,8 @@ from pathlib import Path
 __version__ = "0.1.0"
 
 
-#: modules without jitted code whose constants the kernels compile in
+#: modules (paths relative to the package) without jitted code whose constants the kernels
+#: compile in
 _KERNEL_CONSTANT_MODULES = ("trajectory.py",)
 
 
@@ -37,12 +38,15 @@ def _set_numba_cache_dir() -> None:
         return
     here = Path(__file__).parent
     digest = hashlib.sha256()
-    for src in sorted(here.glob("*.py")):
+    # every module of the package *and its subpackages* (bumpsim/solvers/...): a glob of the
+    # top level alone would miss the kernels and silently reuse stale machine code
+    for src in sorted(here.rglob("*.py")):
         text = src.read_bytes()
+        rel = src.relative_to(here).as_posix()
         # kernel modules (they define jitted functions) and the constants they compile in;
         # editing plotting or workflow code does not force a recompile
-        if b"numba.njit" in text or src.name in _KERNEL_CONSTANT_MODULES:
-            digest.update(src.name.encode())
+        if b"numba.njit" in text or rel in _KERNEL_CONSTANT_MODULES:
+            digest.update(rel.encode())
             digest.update(text)
     base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "bumpsim" / "numba"
     os.environ["NUMBA_CACHE_DIR"] = str(base / digest.hexdigest()[:16])

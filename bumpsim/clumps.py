@@ -1,6 +1,6 @@
 """Clumps of discs (paper §4.8, Fig. 20; SPEC §5): geometry and exact mass properties.
 
-Plain numpy, no numba; the DEM kernel for clumps is :mod:`bumpsim.dem_clump`.
+Plain numpy, no numba; the DEM kernel for clumps is :mod:`bumpsim.solvers.dem_body`.
 
 Geometry
 --------

@@ -20,11 +20,9 @@ import numpy as np
 import yaml
 
 from . import surfaces
-from .contact import hertz_coefficient
+from .errors import SceneError
 
-
-class SceneError(ValueError):
-    """A scene that cannot run: the message names the offending key and value."""
+__all__ = ["Scene", "SceneError", "load_scene", "parse_override", "set_key", "yaml_load"]
 
 
 # ---------------------------------------------------------------------------- YAML loading
@@ -149,8 +147,9 @@ class Scene:
 
     @property
     def uses_clump_kernel(self) -> bool:
-        """True when the scene needs :mod:`bumpsim.dem_clump` (clump body, clump base or a
-        trough start); plain disc scenes keep :mod:`bumpsim.dem`."""
+        """True when the scene needs the rotating-body kernel :mod:`bumpsim.solvers.dem_body`
+        (clump body, clump base or a trough start); plain disc scenes keep the fast disc
+        kernel :mod:`bumpsim.solvers.dem_disc`."""
         return (self.body_clump is not None or self.base_clump is not None
                 or self.start_trough > 0)
 
@@ -159,7 +158,9 @@ class Scene:
         """``free`` or ``restricted`` (a single frictionless disc never spins: ``restricted``)."""
         return self.config["body"].get("rotation", "restricted")
 
-    # ------------------------------------------------------------------ derived quantities
+    # ------------------------------------------------------------------ views of the config
+    # (the physics the solvers derive from a scene -- stiffness, time step, restitution -- is
+    # in bumpsim.solvers.setup)
     @property
     def gravity(self) -> float:
         return float(self.config["gravity"])
@@ -171,77 +172,6 @@ class Scene:
     @property
     def solver(self) -> dict:
         return self.config["solver"]
-
-    def mass_ratio(self) -> np.ndarray:
-        """``m_c/m`` per base disc: the dashpot mass relative to the body's (SPEC §2)."""
-        if self.contact["damping_mass"] == "body":
-            return np.ones_like(self.base_r)
-        return self.base_mass / (self.body_mass + self.base_mass)
-
-    def stiffness(self) -> np.ndarray:
-        """Per base disc: Hertz ``K`` (N/m^1.5) or linear ``k_n`` (N/m)."""
-        c = self.contact
-        if c["law"] == "hertz":
-            return hertz_coefficient(c["shear_modulus"], c["poisson"], self.body_radius,
-                                     self.base_r)
-        return np.full_like(self.base_r, c["stiffness"])
-
-    def damping_factor(self) -> np.ndarray:
-        """``2 β √m_c`` (kg^½) per base disc, so that ``c = damping_factor · √k`` (eq. 2)."""
-        return 2.0 * self.contact["damping"] * np.sqrt(self.mass_ratio() * self.body_mass)
-
-    def contact_period(self) -> float:
-        """Shortest natural period (s) of the body on its contacts, used by ``dt: auto``.
-
-        The fastest possible normal approach is ``v_max = √(v0² + 2 g y0)`` (all potential energy
-        above the base line turned into speed). For Hertz the tangent stiffness at the overlap of
-        a head-on impact at ``v_max`` is ``k = 1.5 K δ_max^{1/2}`` with
-        ``δ_max = (5 m v_max²/(4K))^{2/5}``; for linear, ``k = k_n``. Two contacts can act at
-        once (a trough), so ``T = 2π √(m/(2 k_max))``.
-        """
-        m = self.body_mass
-        k = self.stiffness()
-        if self.contact["law"] == "hertz":
-            v_max = math.sqrt(self.vx0 ** 2 + self.vy0 ** 2 + 2.0 * self.gravity * self.y0)
-            v_max = max(v_max, 1e-3)
-            delta = (1.25 * m * v_max ** 2 / k) ** 0.4
-            k_t = 1.5 * k * np.sqrt(delta)
-        else:
-            k_t = k
-        return float(2.0 * math.pi * math.sqrt(m / (2.0 * k_t.max())))
-
-    def time_step(self) -> float:
-        """The DEM time step (s): ``solver.dt`` or ``dt_safety × contact_period()`` for ``auto``."""
-        dt = self.solver["dt"]
-        if dt == "auto":
-            return self.solver["dt_safety"] * self.contact_period()
-        return float(dt)
-
-    def stable_time_step(self) -> float:
-        """Velocity-Verlet stability bound ``2/ω_max = contact_period()/π`` (s)."""
-        return self.contact_period() / math.pi
-
-    def restitution(self) -> np.ndarray:
-        """Normal restitution per base disc for the rigid solvers (SPEC §3).
-
-        ``kawaguchi``: ``exp(-βπ/√(1-β²))`` for every disc (the paper's choice). ``matched``: the
-        restitution the scene's DEM law and modes really give for a head-on impact of this body
-        on each base disc, with the same ``damping_mass`` convention.
-        """
-        from .contact import kawaguchi_restitution, restitution
-
-        c = self.contact
-        if self.solver["restitution"] == "kawaguchi":
-            return np.full_like(self.base_r, kawaguchi_restitution(c["damping"]))
-        ratios = self.mass_ratio()
-        cache: dict[float, float] = {}
-        out = np.empty_like(self.base_r)
-        for j, q in enumerate(ratios):
-            if q not in cache:
-                cache[q] = restitution(c["damping"], c["law"], c["dashpot"],
-                                       c["dashpot_stiffness"], float(q))
-            out[j] = cache[q]
-        return out
 
     def to_yaml(self) -> str:
         return yaml.safe_dump(self.config, sort_keys=False)
@@ -440,11 +370,6 @@ def _make_scene(config: dict, base_x, radii, start_index: int, x0: float, y0: fl
         on_envelope=on_env if on_env is not None else surfaces.tops_on_envelope(base_x, radii, r),
         **clump_fields,
     )
-    if scene.solver["dt"] != "auto" and scene.solver["method"] == "dem":
-        limit = scene.stable_time_step()
-        if scene.solver["dt"] > limit:
-            scene.notes.append(f"solver.dt = {scene.solver['dt']} exceeds the estimated stable "
-                               f"limit {limit:.3g} s")
     return scene
 
 

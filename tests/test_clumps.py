@@ -8,7 +8,7 @@ import pytest
 
 import bumpsim
 from bumpsim import clumps
-from bumpsim.dem_clump import simulate_clump
+from bumpsim.solvers.driver import simulate_clump
 from bumpsim.scene import SceneError, load_scene
 from conftest import assert_no_nan
 

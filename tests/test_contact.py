@@ -5,7 +5,8 @@ import numpy as np
 import pytest
 
 import bumpsim
-from bumpsim.api import simulate_dem
+from bumpsim.solvers import setup
+from bumpsim.solvers.driver import simulate_disc
 from bumpsim.contact import (damping_for_restitution, hertz_coefficient, kawaguchi_restitution,
                              restitution)
 
@@ -64,13 +65,13 @@ def head_on(scene_over, v_in, dt=None):
 
     ``dt=None``: the default (auto) time step of the validation scene with this contact."""
     if dt is None:
-        dt = bumpsim.load_scene({"contact": scene_over.get("contact", {})}).time_step()
+        dt = setup.time_step(bumpsim.load_scene({"contact": scene_over.get("contact", {})}))
     cfg = {"surface": {"kind": "explicit", "radii": [0.05, 0.05], "gaps": [0.5]},
            "gravity": 0.0, "solver": {"dt": dt, "t_max": 0.05}}
     for sec, vals in scene_over.items():
         cfg.setdefault(sec, {}).update(vals)
     scene = bumpsim.load_scene(cfg)
-    tr = simulate_dem(scene, x0=scene.base_x[0], y0=scene.y0, vx0=0.0, vy0=-v_in)
+    tr = simulate_disc(scene, x0=scene.base_x[0], y0=scene.y0, vx0=0.0, vy0=-v_in)
     assert tr.status == "t_max"
     return tr.samples["vy"][-1] / v_in, scene
 
@@ -85,7 +86,7 @@ def test_dem_kernel_head_on_matches_helper(contact):
     e_dem, scene = head_on({"contact": contact}, 0.5)
     c = scene.contact
     e_ref = restitution(c["damping"], c["law"], c["dashpot"], c["dashpot_stiffness"],
-                        float(scene.mass_ratio()[0]))
+                        float(setup.mass_ratio(scene)[0]))
     assert e_dem == pytest.approx(e_ref, abs=1e-3)
 
 
@@ -103,7 +104,7 @@ def test_linear_head_on_converges_first_order():
     error stays under the first-order bound 2e-3 · (Δt/Δt_default)."""
     contact = {"damping": 0.4, "damping_mass": "body", "law": "linear", "stiffness": 1e9}
     e_ref = restitution(0.4, "linear")
-    dt = bumpsim.load_scene({"contact": contact}).time_step()
+    dt = setup.time_step(bumpsim.load_scene({"contact": contact}))
     for f in (1, 10, 100, 1000):
         assert abs(head_on({"contact": contact}, 0.5, dt / f)[0] - e_ref) < 2e-3 / f
 
@@ -111,6 +112,6 @@ def test_linear_head_on_converges_first_order():
 def test_elastic_head_on_is_second_order():
     """Without damping the force is continuous and velocity Verlet is second order in e."""
     contact = {"damping": 0.0, "law": "linear", "stiffness": 1e9}
-    dt = bumpsim.load_scene({"contact": contact}).time_step()
+    dt = setup.time_step(bumpsim.load_scene({"contact": contact}))
     errs = [abs(head_on({"contact": contact}, 0.5, dt / f)[0] - 1.0) for f in (1, 10)]
     assert errs[1] < errs[0] / 50

@@ -106,8 +106,8 @@ def test_result_independent_of_substrate_length():
 
 def test_too_large_time_step_is_reported_not_nan():
     scene = bumpsim.load_scene({"solver": {"dt": 2e-3}})
-    assert scene.notes and "stable" in scene.notes[0]
     ds = bumpsim.run(scene)
+    assert "exceeds the estimated stable limit" in ds.attrs["notes"]
     assert ds.attrs["status"] == "unstable"
     assert "stable limit" in ds.attrs["status_reason"]
     assert_no_nan(ds)

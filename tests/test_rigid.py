@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import brentq
 
-from bumpsim import rigid
+from bumpsim.solvers import event as ev, paper as pp, profile
 from bumpsim.trajectory import COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS
 
 G = 9.81
@@ -32,12 +32,12 @@ def kawaguchi(beta):
 
 def event(beta=0.5, v0=0.5, t_max=60.0, mass=MASS, e=None, every=1e-3, **kw):
     e = kawaguchi(beta) if e is None else e
-    return rigid.solve_event(BX, BR, R_BODY, mass, np.full(N_DISCS, e), X0, Y0, v0, 0.0, G,
+    return ev.solve_event(BX, BR, R_BODY, mass, np.full(N_DISCS, e), X0, Y0, v0, 0.0, G,
                              t_max, every, **kw)
 
 
 def paper(beta=0.5, v0=0.5, dt=1e-4, t_max=60.0, **kw):
-    return rigid.solve_paper(BX, BR, R_BODY, MASS, np.full(N_DISCS, kawaguchi(beta)), X0, Y0,
+    return pp.solve_paper(BX, BR, R_BODY, MASS, np.full(N_DISCS, kawaguchi(beta)), X0, Y0,
                              v0, 0.0, G, t_max, dt, 1e-3, **kw)
 
 
@@ -54,7 +54,7 @@ def rest_trough(tr):
 # building blocks
 # ---------------------------------------------------------------------------------------------
 def test_profile_of_uniform_row():
-    p = rigid.CentroidProfile(BX, BR, R_BODY)
+    p = profile.CentroidProfile(BX, BR, R_BODY)
     assert p.n_arcs == N_DISCS and len(p.hidden_discs()) == 0
     np.testing.assert_allclose(p.corner_x, BX[:-1] + RB, rtol=0, atol=1e-14)
     np.testing.assert_allclose(p.corner_y, Y_C, rtol=4e-15)
@@ -73,7 +73,7 @@ def test_arc_time_is_the_quadrature_of_the_pendulum(S, phi_a, phi_b):
         phi_b = math.asin(S)                       # the turning point
     f = lambda p: 1.0 / math.sqrt(2 * G * (S - math.sin(p)) / R)   # noqa: E731
     ref = quad(f, phi_a, phi_b, epsabs=0, epsrel=1e-13, limit=200)[0]
-    got = rigid._arc_time(phi_a, phi_b, S, R, G, to_turn=S < 1)
+    got = ev._arc_time(phi_a, phi_b, S, R, G, to_turn=S < 1)
     assert got == pytest.approx(ref, rel=1e-9)
 
 
@@ -83,12 +83,12 @@ def test_arc_closed_form_matches_a_tight_ode_integration(phi0, phid0):
     R = REACH
     S = math.sin(phi0) + R * phid0 ** 2 / (2 * G)
     sig = math.copysign(1.0, phid0)
-    kind, phe = rigid._arc_next(phi0, sig, S, 0.05, math.pi - 0.05)
-    T = rigid._arc_time(phi0, phe, S, R, G, to_turn=kind == rigid._TURN)
+    kind, phe = ev._arc_next(phi0, sig, S, 0.05, math.pi - 0.05)
+    T = ev._arc_time(phi0, phe, S, R, G, to_turn=kind == ev._TURN)
     ts = np.linspace(0, T, 41)
     sol = solve_ivp(lambda t, u: [u[1], -G / R * math.cos(u[0])], (0, T), [phi0, phid0],
                     method="DOP853", rtol=1e-13, atol=1e-14, t_eval=ts)
-    got = rigid._arc_phi(np.full_like(ts, phi0), S, sig, R, G, ts)
+    got = ev._arc_phi(np.full_like(ts, phi0), S, sig, R, G, ts)
     np.testing.assert_allclose(got, sol.y[0], rtol=0, atol=2e-9)
     # the event angle is where the ODE arrives at time T
     assert sol.y[0][-1] == pytest.approx(phe, abs=2e-9)
@@ -104,16 +104,16 @@ def test_first_sign_change_of_polynomials():
         T = 2.5
         inside = roots[(roots > 0) & (roots < T)]
         want = inside[0] if len(inside) else np.inf
-        got = rigid._first_sign_change(a, 4, T)
+        got = ev._first_sign_change(a, 4, T)
         if np.isfinite(want):
             assert got == pytest.approx(want, rel=1e-10, abs=1e-12)
         else:
             assert not np.isfinite(got)
     # a grazing double root (no crossing) is not a contact; a tiny root is found
     a = np.poly([0.5, 0.5, 2.0, 3.0])[::-1].copy()
-    assert rigid._first_sign_change(a, 4, 1.0) == np.inf
+    assert ev._first_sign_change(a, 4, 1.0) == np.inf
     a = np.poly([1e-9, 2.0, 3.0])[::-1].copy()
-    assert rigid._first_sign_change(a, 3, 1.0) == pytest.approx(1e-9, rel=1e-9)
+    assert ev._first_sign_change(a, 3, 1.0) == pytest.approx(1e-9, rel=1e-9)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -221,12 +221,12 @@ def test_detachment_where_centripetal_demand_equals_gravity():
 
 def test_a_flight_reversed_in_time_retraces_itself():
     x0, y0, vx0, vy0 = BX[3] + 0.02, 0.5, 0.7, 0.4
-    fwd = rigid.solve_event(BX, BR, R_BODY, MASS, np.full(N_DISCS, 0.5), x0, y0, vx0, vy0, G,
+    fwd = ev.solve_event(BX, BR, R_BODY, MASS, np.full(N_DISCS, 0.5), x0, y0, vx0, vy0, G,
                             2.0, 1e-3)
     t1, x1, k = fwd.impacts["impact_t"][0], fwd.impacts["impact_x"][0], \
         fwd.impacts["impact_disc"][0] - 1
     y1 = math.sqrt(REACH ** 2 - (x1 - BX[k]) ** 2)
-    back = rigid.solve_event(BX, BR, R_BODY, MASS, np.full(N_DISCS, 0.5), x1, y1, -vx0,
+    back = ev.solve_event(BX, BR, R_BODY, MASS, np.full(N_DISCS, 0.5), x1, y1, -vx0,
                              -(vy0 - G * t1), G, t1, 1e-3)
     assert back.status == "t_max" and len(back.impacts["impact_t"]) == 0
     s = back.samples
@@ -240,7 +240,7 @@ def test_start_at_rest_on_a_crest_stays_and_left_start_leaves():
     assert tr.status == "t_max" and np.allclose(tr.samples["x"], X0, rtol=0, atol=1e-15)
     tr = event(v0=-0.3, t_max=2.0)
     assert tr.status == "off_substrate"
-    short = rigid.solve_event(BX[:6], BR[:6], R_BODY, MASS, np.full(6, 0.5), X0, Y0, 3.5, 0.0,
+    short = ev.solve_event(BX[:6], BR[:6], R_BODY, MASS, np.full(6, 0.5), X0, Y0, 3.5, 0.0,
                               G, 5.0, 1e-3)
     assert short.status == "off_substrate" and short.samples["x"][-1] == BX[5]
 
@@ -317,7 +317,7 @@ def mixed_row(seed=3, n=80):
 
 def test_irregular_row_never_touches_a_hidden_disc_and_terminates():
     x, r = mixed_row()
-    prof = rigid.CentroidProfile(x, r, R_BODY)
+    prof = profile.CentroidProfile(x, r, R_BODY)
     hidden = prof.hidden_discs()
     assert 30 in hidden
     a = int(np.flatnonzero(prof.disc == 29)[0])
@@ -326,7 +326,7 @@ def test_irregular_row_never_touches_a_hidden_disc_and_terminates():
     assert prof.arc_of_disc[start] >= 0
     e = np.full(len(x), kawaguchi(0.9))
     for v0 in (0.5, 1.0, 2.0):
-        tr = rigid.solve_event(x, r, R_BODY, MASS, e, x[start], R_BODY + r[start], v0, 0.0, G,
+        tr = ev.solve_event(x, r, R_BODY, MASS, e, x[start], R_BODY + r[start], v0, 0.0, G,
                                60.0, 2e-4)
         assert tr.status in ("rest", "off_substrate"), tr.extra_attrs
         touched = set(tr.impacts["impact_disc"] - 1)
@@ -336,7 +336,7 @@ def test_irregular_row_never_touches_a_hidden_disc_and_terminates():
         assert np.isfinite(tr.samples["x"]).all()
         s = tr.samples                                # never below the centroid profile
         assert (s["y"] >= prof.height(s["x"]) - 1e-12).all()
-        tp = rigid.solve_paper(x, r, R_BODY, MASS, e, x[start], R_BODY + r[start], v0, 0.0,
+        tp = pp.solve_paper(x, r, R_BODY, MASS, e, x[start], R_BODY + r[start], v0, 0.0,
                                G, 60.0, 1e-4, 1e-3)
         assert tp.status in ("rest", "off_substrate")
         assert not set(tp.impacts["impact_disc"] - 1) & set(hidden)
@@ -344,4 +344,4 @@ def test_irregular_row_never_touches_a_hidden_disc_and_terminates():
 
 def test_profile_rejects_a_gap_the_body_falls_through():
     with pytest.raises(ValueError, match="base line"):
-        rigid.CentroidProfile(np.array([0.05, 0.8]), np.array([0.05, 0.05]), R_BODY)
+        profile.CentroidProfile(np.array([0.05, 0.8]), np.array([0.05, 0.05]), R_BODY)

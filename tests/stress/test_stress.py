@@ -16,8 +16,10 @@ import numpy as np
 import pytest
 
 import bumpsim
-from bumpsim import dem
-from bumpsim.api import simulate_dem
+from bumpsim.solvers import setup
+from bumpsim.solvers.common import ENERGY_GROWTH_TOL
+from bumpsim.solvers.driver import simulate_disc
+from bumpsim.solvers.profile import profile_floor
 from bumpsim.result import to_dataset
 
 #: every status a run may end with
@@ -31,8 +33,8 @@ VALIDATION_TROUGH = 20
 def energy_growth_limit(scene) -> float:
     """The kernel's growth guard (J): ENERGY_GROWTH_TOL x (E_k(0) + m g (y0 - profile floor))."""
     e_k0 = 0.5 * scene.body_mass * (scene.vx0 ** 2 + scene.vy0 ** 2)
-    floor = dem.profile_floor(scene.base_x, scene.body_radius + scene.base_r)
-    return dem.ENERGY_GROWTH_TOL * (e_k0 + scene.body_mass * scene.gravity
+    floor = profile_floor(scene.base_x, scene.body_radius + scene.base_r)
+    return ENERGY_GROWTH_TOL * (e_k0 + scene.body_mass * scene.gravity
                                     * max(scene.y0 - floor, 0.0))
 
 
@@ -61,7 +63,7 @@ def run_case(case):
     except bumpsim.SceneError as exc:
         return "SceneError", None, str(exc)
     if "state" in case:                 # an initial state other than the scene's start
-        traj = simulate_dem(scene, **case["state"](scene))
+        traj = simulate_disc(scene, **case["state"](scene))
         ds = to_dataset(scene, traj)
     else:
         ds = bumpsim.run(scene)
@@ -69,7 +71,7 @@ def run_case(case):
 
 
 def _stable():
-    return bumpsim.load_scene().stable_time_step()
+    return setup.stable_time_step(bumpsim.load_scene())
 
 
 # ------------------------------------------------------------------------------------ cases
@@ -123,7 +125,7 @@ def _v0_zero(ds, scene):
 
 
 CASES = [
-    # --- time step against the velocity-Verlet stable limit 2/ω_max (Scene.stable_time_step)
+    # --- time step against the velocity-Verlet stable limit 2/ω_max (setup.stable_time_step)
     dict(id="dt=0.5x stable limit", scene={"solver": {"dt": 0.5 * _stable()}},
          expect={"rest"}, check=_trough(VALIDATION_TROUGH),
          expected="rest in trough 20 (coarse but correct), residual reported"),

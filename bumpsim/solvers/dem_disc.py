@@ -1,7 +1,7 @@
-"""DEM kernel: a frictionless disc on a row of fixed discs (paper §2.2, SPEC §2).
+"""DEM kernel, the fast path: a frictionless disc on a row of fixed discs (paper §2.2, SPEC §2).
 
 Arrays in, arrays out; no scene objects, no I/O. The whole njit call graph lives here and in
-:mod:`bumpsim.contact` (whose stateless laws are inlined); the package keys numba's cache on
+:mod:`bumpsim.contact` (whose stateless laws are inlined) and :mod:`bumpsim.solvers.common`; the package keys numba's cache on
 the hash of all kernel sources (see ``bumpsim/__init__.py``).
 
 Integrator: velocity Verlet (PFC's scheme) with the dashpot made implicit in the closing half
@@ -40,7 +40,7 @@ slower than ``rest_speed`` for ``rest_time`` and has less mechanical energy than
 neighbouring crests (on a single frictionless contact it can only balance on a crest, an unstable
 equilibrium); ``unstable`` when an overlap exceeds ``max_overlap``, when the ledger
 ``E_k + E_s + U + E_β`` grows by more than ``ENERGY_GROWTH_TOL`` of the exchangeable energy
-(initial kinetic energy + potential energy down to :func:`profile_floor`), or when a step ends
+(:func:`bumpsim.solvers.common.growth_limit`, the one guard of both DEM kernels), or when a step ends
 non-finite (that step is undone, so no NaN is reported); ``off_substrate`` beyond the first or
 last base centre; ``t_max``.
 """
@@ -51,70 +51,16 @@ import math
 import numba
 import numpy as np
 
-from .contact import (DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy)
-from .trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
+from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
+from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
+from .common import (N_COLL, N_IMPACT, N_SAMPLE, capacity, close_collision, closing_kick, grow,
+                     growth_limit, open_collision, potential, record_impact, write_sample)
 
-N_SAMPLE = 13   # t x y vx vy omega theta E_k E_s U E_beta Fx Fy
-N_COLL = 8      # t x disc angle vx_before vx_after E_m dE
-N_IMPACT = 4    # t x disc vn
 MAX_CONTACTS = 8
-
-
-def reach_ranges(base_x: np.ndarray, reach: np.ndarray):
-    """For each interval ``[x_i, x_{i+1})`` the index range ``lo[i]..hi[i]`` (inclusive) of base
-    discs whose centroid circle ``R_j`` can reach a body centre in that interval.
-
-    Conservative: ``lo[i]`` is the first j whose running max of ``x_j + R_j`` reaches ``x_i``,
-    ``hi[i]`` the last j whose running min (from the right) of ``x_j - R_j`` is below ``x_{i+1}``.
-    """
-    n = len(base_x)
-    right = np.maximum.accumulate(base_x + reach)
-    left = np.minimum.accumulate((base_x - reach)[::-1])[::-1]
-    upper = np.append(base_x[1:], np.inf)
-    lo = np.searchsorted(right, base_x, side="left")
-    hi = np.searchsorted(left, upper, side="left") - 1
-    return np.clip(lo, 0, n - 1).astype(np.int64), np.clip(hi, 0, n - 1).astype(np.int64)
-
-
-def crest_heights(base_x: np.ndarray, reach: np.ndarray, on_envelope: np.ndarray):
-    """Heights of the nearest centroid-profile crests left (``x_j <= x_i``) and right
-    (``x_j > x_i``) of each interval i: a body whose mechanical energy is below both cannot leave
-    the trough (used by the rest test). ``inf`` where there is no crest on that side."""
-    n = len(base_x)
-    idx = np.arange(n)
-    left_idx = np.maximum.accumulate(np.where(on_envelope, idx, -1))
-    right_src = np.where(on_envelope, idx, n)
-    right_idx = np.minimum.accumulate(right_src[::-1])[::-1]
-    right_idx = np.append(right_idx[1:], n)
-    top = np.append(reach, np.inf)
-    left_h = np.where(left_idx >= 0, top[np.maximum(left_idx, 0)], np.inf)
-    right_h = top[np.minimum(right_idx, n)]
-    return left_h, right_h
 
 
 _JIT = dict(cache=True, error_model="numpy")
 _GROW_ROWS = 1024          # initial rows of the growable output buffers
-#: a run whose energy ledger E_k + E_s + U + E_β grows by more than this fraction of the
-#: exchangeable energy (initial kinetic energy + potential energy down to the profile's lowest
-#: point) is stopped as ``unstable``
-ENERGY_GROWTH_TOL = 0.01
-
-
-@numba.njit(**_JIT)
-def profile_floor(base_x, reach):
-    """A lower bound (m) of the centroid profile's height: the lowest intersection of
-    consecutive centroid circles (on ``[x_j, x_{j+1}]`` the envelope is at least that high; 0
-    where one circle does not reach over the other's centre line)."""
-    y_low = math.inf
-    for j in range(base_x.shape[0] - 1):
-        d = base_x[j + 1] - base_x[j]
-        a = (d * d + reach[j] * reach[j] - reach[j + 1] * reach[j + 1]) / (2.0 * d)
-        h2 = reach[j] * reach[j] - a * a
-        y = math.sqrt(h2) if h2 > 0.0 and 0.0 <= a <= d else 0.0
-        y_low = min(y_low, y)
-    if base_x.shape[0] < 2:
-        y_low = 0.0
-    return y_low
 
 
 @numba.njit(**_JIT)
@@ -153,44 +99,8 @@ def _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode, 
 
 
 @numba.njit(**_JIT)
-def _closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2):
-    """Solve (I + h C) v = v_half + h F_e + g Δt/2 for v, with h = Δt/(2m), over active contacts."""
-    axx = 1.0
-    axy = 0.0
-    ayy = 1.0
-    bx = vhx
-    by = vhy - gdt2
-    for k in range(nc):
-        if on[k]:
-            hc = h * cc[k]
-            axx += hc * nx[k] * nx[k]
-            axy += hc * nx[k] * ny[k]
-            ayy += hc * ny[k] * ny[k]
-            bx += h * fe[k] * nx[k]
-            by += h * fe[k] * ny[k]
-    det = axx * ayy - axy * axy
-    return (ayy * bx - axy * by) / det, (axx * by - axy * bx) / det
-
-
-@numba.njit(**_JIT)
-def _grow(a, rows):
-    """A copy of ``a`` with ``rows`` rows (>= its own), the new rows zero."""
-    b = np.zeros((rows, a.shape[1]))
-    b[:a.shape[0]] = a
-    return b
-
-
-@numba.njit(**_JIT)
-def _capacity(buf, limit):
-    """Rows usable before ``buf`` must grow; ``limit`` rows are never exceeded (no growth due)."""
-    if buf.shape[0] >= limit:
-        return np.iinfo(np.int64).max
-    return buf.shape[0]
-
-
-@numba.njit(**_JIT)
 def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, crest_right,
-             law, stiff_mode, dashpot_mode, mass, gravity,
+             law, stiff_mode, dashpot_mode, mass, gx, gy, y_floor,
              x0, y0, vx0, vy0, start_index, dt, t_max, output_every,
              rest_speed, rest_time, max_impacts):
     """Integrate one frictionless disc over fixed base discs until rest, ``t_max`` or failure.
@@ -198,10 +108,14 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     Parameters (SI units): ``base_x`` centres (y = 0); ``reach`` = r + r_j; ``stiffness`` K_j or
     k_n; ``damp`` = 2 β √m_c per disc; ``max_overlap`` the overlap per disc beyond which the run
     is declared ``unstable`` (half the smaller radius: the contact model has lost its meaning);
-    ``lo``/``hi`` from :func:`reach_ranges` (any wider ranges give the same result, slower);
-    crest heights from :func:`crest_heights`; ``law``/``stiff_mode``/``dashpot_mode`` codes of
-    :mod:`bumpsim.contact`. A sample is taken every ``output_every`` s (``<= dt``: every step)
-    and at the end; ``rest_speed = 0`` disables the rest test (the run goes to ``t_max``).
+    ``lo``/``hi`` from :func:`bumpsim.solvers.profile.reach_ranges` (any wider ranges give the
+    same result, slower); crest heights from :func:`bumpsim.solvers.profile.crest_heights`; ``law``/``stiff_mode``/``dashpot_mode`` codes of
+    :mod:`bumpsim.contact`. ``gx, gy`` = gravity (m/s²) in the line frame (today ``(0, −g)``;
+    SPEC §9.1), the potential energy is ``U = −m (g_x (x − x0) + g_y (y − y0))``, bitwise
+    ``m g (y − y0)`` at ``g_x = 0`` (:mod:`bumpsim.solvers.common`); ``y_floor`` a lower bound of
+    the centre's height for the energy-growth guard (:func:`~bumpsim.solvers.common.growth_limit`,
+    :func:`~bumpsim.solvers.profile.profile_floor`). A sample is taken every ``output_every`` s
+    (``<= dt``: every step) and at the end; ``rest_speed = 0`` disables the rest test (the run goes to ``t_max``).
 
     Returns
     -------
@@ -225,7 +139,10 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     on = np.ones(MAX_CONTACTS, dtype=np.bool_)
     prev_idx = np.zeros(MAX_CONTACTS + 1, dtype=np.int64)
     h = 0.5 * dt / mass
-    gdt2 = 0.5 * gravity * dt
+    gxdt2 = 0.5 * gx * dt
+    gydt2 = 0.5 * gy * dt
+    w_x = -(mass * gx)          # weight coefficients: U = w_x (x - x0) + w_y (y - y0)
+    w_y = -(mass * gy)
     no_tension = dashpot_mode == DASHPOT_NO_TENSION
     r_max = 0.0
     for j in range(n):
@@ -274,12 +191,8 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
             prev_idx[n_prev] = start_index
             n_prev += 1
     e_beta = 0.0
-    e_k0 = 0.5 * mass * (vx * vx + vy * vy)
-    # growth guard: the energy the body can exchange is its kinetic energy plus the potential
-    # energy down to the lowest point of the centroid profile; a ledger that grows by more than
-    # ENERGY_GROWTH_TOL of that is not integration error any more (see docs/performance.md)
-    e_avail = e_k0 + mass * gravity * max(y0 - profile_floor(base_x, reach), 0.0)
-    growth_limit = ENERGY_GROWTH_TOL * e_avail
+    e_0 = 0.5 * mass * (vx * vx + vy * vy) + e_s     # the ledger at the start (U = 0)
+    e_limit = growth_limit(e_0, w_y, y0, y_floor)
     t = 0.0
     steps = 0
     n_s = 0
@@ -305,17 +218,17 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
 
     while not done:
         # grow the buffers here, outside the time loop, so that inside it they are invariant
-        cap_s = _capacity(samples, n_out)
+        cap_s = capacity(samples, n_out)
         if n_s >= cap_s:
-            samples = _grow(samples, min(n_out, 2 * samples.shape[0]))
-            cap_s = _capacity(samples, n_out)
+            samples = grow(samples, min(n_out, 2 * samples.shape[0]))
+            cap_s = capacity(samples, n_out)
         if n_c + MAX_CONTACTS > colls.shape[0]:
-            colls = _grow(colls, 2 * colls.shape[0])
+            colls = grow(colls, 2 * colls.shape[0])
         cap_c = colls.shape[0] - MAX_CONTACTS
-        cap_i = _capacity(impacts, max_impacts)
+        cap_i = capacity(impacts, max_impacts)
         if n_i + MAX_CONTACTS > cap_i:
-            impacts = _grow(impacts, min(max_impacts, 2 * impacts.shape[0]))
-            cap_i = _capacity(impacts, max_impacts)
+            impacts = grow(impacts, min(max_impacts, 2 * impacts.shape[0]))
+            cap_i = capacity(impacts, max_impacts)
         while True:
             # room for one sample and MAX_CONTACTS collisions and impacts in this pass
             if n_s >= cap_s or n_c > cap_c or n_i + MAX_CONTACTS > cap_i:
@@ -323,17 +236,9 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
             # ---- output (decimated)
             if t >= out_thr:
                 if n_s < n_out:
-                    samples[n_s, 0] = t
-                    samples[n_s, 1] = x
-                    samples[n_s, 2] = y
-                    samples[n_s, 3] = vx
-                    samples[n_s, 4] = vy
-                    samples[n_s, 7] = 0.5 * mass * (vx * vx + vy * vy)
-                    samples[n_s, 8] = e_s
-                    samples[n_s, 9] = mass * gravity * (y - y0)
-                    samples[n_s, 10] = e_beta
-                    samples[n_s, 11] = fx
-                    samples[n_s, 12] = fy
+                    write_sample(samples, n_s, t, x, y, vx, vy, 0.0, 0.0,
+                                 0.5 * mass * (vx * vx + vy * vy), e_s,
+                                 potential(w_x, w_y, x, y, x0, y0), e_beta, fx, fy)
                     n_s += 1
                 next_out += output_every
                 out_thr = next_out - out_tol
@@ -355,8 +260,8 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
             p_fy = fy
             p_es = e_s
             p_t = t
-            vhx = vx + h * fx
-            vhy = vy + h * fy - gdt2
+            vhx = vx + h * fx + gxdt2
+            vhy = vy + h * fy + gydt2
             vx_old = vx
             x += dt * vhx
             y += dt * vhy
@@ -372,7 +277,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
             # ---- forces at the new position, implicit dashpot
             nc = _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode,
                            w2_of, idx, nx, ny, ovl, fe, cc, es)
-            vx, vy = _closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2)
+            vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
             if no_tension:
                 for _it in range(3):
                     changed = False
@@ -384,7 +289,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
                                 changed = True
                     if not changed:
                         break
-                    vx, vy = _closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2)
+                    vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
             fx = 0.0
             fy = 0.0
             power_new = 0.0
@@ -443,24 +348,15 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
                         continue
                     vn = -(vx * nx[k] + vy * ny[k])
                     if n_i < max_impacts:
-                        impacts[n_i, 0] = t
-                        impacts[n_i, 1] = x
-                        impacts[n_i, 2] = j + 1
-                        impacts[n_i, 3] = vn
+                        record_impact(impacts, n_i, t, x, j + 1, vn)
                         n_i += 1
                     if not touched[j]:
                         touched[j] = True
                         if pend >= 0:      # close the previous one where it stands
-                            colls[pend, 5] = vx
-                            colls[pend, 7] = e_beta - colls[pend, 7]
-                        colls[n_c, 0] = t
-                        colls[n_c, 1] = x
-                        colls[n_c, 2] = j + 1
-                        colls[n_c, 3] = math.atan2(y, x - base_x[j])
-                        colls[n_c, 4] = vx_old
-                        colls[n_c, 6] = (0.5 * mass * (vx * vx + vy * vy) + e_s
-                                         + mass * gravity * (y - y0))
-                        colls[n_c, 7] = e_beta   # E_beta at onset; the difference later
+                            close_collision(colls, pend, vx, e_beta)
+                        open_collision(colls, n_c, t, x, j + 1, math.atan2(y, x - base_x[j]),
+                                       vx_old, 0.5 * mass * (vx * vx + vy * vy) + e_s
+                                       + potential(w_x, w_y, x, y, x0, y0), e_beta)
                         pend = n_c
                         pend_disc = j
                         pend_seen_out = False
@@ -479,26 +375,26 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
                         if vn < 0.0:
                             pend_seen_out = True
                         elif pend_seen_out:
-                            colls[pend, 5] = vx
-                            colls[pend, 7] = e_beta - colls[pend, 7]
+                            close_collision(colls, pend, vx, e_beta)
                             pend = -1
                 if pend >= 0 and not found:
-                    colls[pend, 5] = vx
-                    colls[pend, 7] = e_beta - colls[pend, 7]
+                    close_collision(colls, pend, vx, e_beta)
                     pend = -1
 
             # ---- health and rest
             v2 = vx * vx + vy * vy
             e_k = 0.5 * mass * v2
-            e_m = e_k + e_s + mass * gravity * (y - y0)
-            if bad or (e_m + e_beta - e_k0) > growth_limit:
+            e_m = e_k + e_s + potential(w_x, w_y, x, y, x0, y0)
+            if bad or (e_m + e_beta - e_0) > e_limit:
                 status = UNSTABLE
             elif status == RUNNING:
                 # at rest in a trough the body leans on two discs; on a single frictionless
                 # contact it can only balance on a crest (an unstable equilibrium): not rest
                 if v2 < rest_speed2 and math.sqrt(v2) < rest_speed and nc >= 2:
-                    u_left = mass * gravity * (crest_left[i] - y0)
-                    u_right = mass * gravity * (crest_right[i] - y0)
+                    # crest energies from their heights (exact for g_x = 0; a slope must add
+                    # the crests' x term, SPEC §9.1)
+                    u_left = w_y * (crest_left[i] - y0)
+                    u_right = w_y * (crest_right[i] - y0)
                     if e_m < u_left and e_m < u_right:
                         if slow_since < 0.0:
                             slow_since = t
@@ -512,6 +408,5 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
                 out_thr = -math.inf       # always keep the final state
 
     if pend >= 0:
-        colls[pend, 5] = vx
-        colls[pend, 7] = e_beta - colls[pend, 7]
+        close_collision(colls, pend, vx, e_beta)
     return samples, n_s, colls, n_c, impacts, n_i, status, steps

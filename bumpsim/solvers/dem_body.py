@@ -1,5 +1,5 @@
-"""DEM kernel for a moving clump (translation + rotation) over fixed base clumps (paper §4.8,
-SPEC §2, §5).
+"""The rotating-body DEM kernel: a moving clump (translation + rotation) over fixed base
+clumps (paper §4.8, SPEC §2, §5). Friction, spin and slopes (SPEC §9) are to be added here.
 
 Arrays in, arrays out; no scene objects, no I/O. The contact laws are the inlined stateless
 ones of :mod:`bumpsim.contact` (the package keys numba's cache on a hash of all its sources,
@@ -12,7 +12,7 @@ lever ``L = r_a × n`` (``r_a`` = a's centre relative to the centre of mass), Ja
 ``J = (n_x, n_y, L)``: overlap rate ``δ̇ = −J·u``, generalised force of a normal force f:
 ``f Jᵀ`` (the torque about the centre of mass is ``f L``).
 
-Integrator: exactly the scheme of :mod:`bumpsim.dem`, extended by the rotational degree of
+Integrator: exactly the scheme of :mod:`bumpsim.solvers.dem_disc`, extended by the rotational degree of
 freedom (planar rotation has no gyroscopic term, so θ is just one more coordinate):
 
     u_{n+½} = u_n + Δt/2 M⁻¹ Q_n − g Δt/2 ŷ;  (x, y, θ)_{n+1} = (x, y, θ)_n + Δt u_{n+½}
@@ -21,15 +21,15 @@ freedom (planar rotation has no gyroscopic term, so θ is just one more coordina
 The dashpot ``F_d = c δ̇ = −c J·u`` is linear in u, so the closing half kick is implicit in it:
 a 3×3 symmetric positive-definite solve (Cramer's rule). The damping matrix ``C`` couples
 translation and rotation through the levers. ``no_tension`` switches contacts off and repeats
-the solve as dem.py does. Dissipation is accumulated with the trapezoidal rule
+the solve as the disc kernel does. Dissipation is accumulated with the trapezoidal rule
 ``E_β += Δt/2 (P_n + P_{n+1})``, ``P = Σ c_k δ̇_k²``, consistent with the scheme to second order,
 so ``E_k + E_s + U + E_β`` with ``E_k = ½ m v² + ½ I ω²`` closes to O(Δt²). With ``rotate =
-False`` (rotation restricted) the ω row is dropped: the solve is dem.py's 2×2 one, θ stays,
-and no torque is evaluated (a clump A body then reproduces dem.py step for step).
+False`` (rotation restricted) the ω row is dropped: the solve the disc kernel's 2×2 one (:func:`bumpsim.solvers.common.closing_kick`), θ stays,
+and no torque is evaluated (a clump A body then reproduces the disc kernel step for step).
 
 Contact search: the base clumps are sorted by x; a pointer ``i`` with ``x_i <= x < x_{i+1}``
 moves incrementally and only the clumps ``lo[i]..hi[i]`` whose bounding circle can reach the
-body's bounding circle (:func:`bumpsim.dem.reach_ranges`) are looked at, so a step costs the
+body's bounding circle (:func:`bumpsim.solvers.profile.reach_ranges`) are looked at, so a step costs the
 same for any number of base clumps. A candidate clump is culled unless the two bounding circles
 overlap; then each body disc is culled against the base clump's bounding circle, and only the
 surviving body discs are tested against that clump's discs.
@@ -41,13 +41,11 @@ import math
 import numba
 import numpy as np
 
-from .dem import _closing_kick as _kick2  # the disc's 2x2 closing kick, shared
-from .contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
-from .trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
+from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
+from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
+from .common import (N_COLL, N_IMPACT, N_SAMPLE, close_collision, closing_kick, growth_limit,
+                     open_collision, potential, record_impact, write_sample)
 
-N_SAMPLE = 13   # t x y vx vy omega theta E_k E_s U E_beta Fx Fy
-N_COLL = 8      # t x clump angle vx_before vx_after E_m dE
-N_IMPACT = 4    # t x clump vn
 MAX_CONTACTS = 64
 
 
@@ -151,7 +149,7 @@ def _at_local_min(x, th, rotate, probe_x, probe_th, i, lo, hi, cx, creach, cboun
 
 
 @numba.njit(cache=True)
-def _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia, hdt, gdt2):
+def _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia, hdt, gxdt2, gydt2):
     """Closing kick with rotation: solve (M + Δt/2 C) u = M (u_half − g Δt/2 ŷ) + Δt/2 Σ F_e Jᵀ
     for u = (v_x, v_y, ω) (3×3 symmetric positive definite, Cramer's rule)."""
     a11 = mass
@@ -160,8 +158,8 @@ def _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia, hdt, gdt2)
     a12 = 0.0
     a13 = 0.0
     a23 = 0.0
-    b1 = mass * vhx
-    b2 = mass * (vhy - gdt2)
+    b1 = mass * (vhx + gxdt2)
+    b2 = mass * (vhy + gydt2)
     b3 = inertia * whz
     for k in range(nc):
         if on[k]:
@@ -195,7 +193,7 @@ def _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia, hdt, gdt2)
 @numba.njit(cache=True)
 def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
               crest_left, crest_right, bx, by, brad,
-              law, stiff_mode, dashpot_mode, mass, inertia, rotate, gravity,
+              law, stiff_mode, dashpot_mode, mass, inertia, rotate, gx, gy, y_floor,
               x0, y0, th0, vx0, vy0, w0, touched0, dt, t_max, output_every,
               rest_speed, rest_time, max_impacts, local_min_test, probe_x, probe_th):
     """Integrate one clump over fixed base clumps until rest, ``t_max`` or failure.
@@ -206,11 +204,16 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         radius; ``cbound`` = clump bounding radius; ``cstart`` (N+1) = first disc of each clump
         in the flat base-disc arrays ``ex, ey, er`` (absolute centres, radii);
     stiff : (n_body_discs, n_base_discs) Hertz K or linear k_n of each pair; ``damp`` = 2 β √m_c
-        per base clump; ``lo``/``hi`` from :func:`bumpsim.dem.reach_ranges` with ``creach``;
+        per base clump; ``lo``/``hi`` from :func:`bumpsim.solvers.profile.reach_ranges` with ``creach``;
     crest_left/right : per interval, the centre-of-mass heights of the crests either side
-        (rest test of a disc on discs, as dem.py; ``inf`` to switch it off);
+        (rest test of a disc on discs, as the disc kernel; ``inf`` to switch it off);
     bx, by, brad : body disc offsets from the centre of mass at θ = 0, and radii;
     rotate : False = rotation restricted (ω ≡ 0, θ = th0);
+    gx, gy : gravity (m/s²) in the line frame (today ``(0, −g)``; SPEC §9.1); the potential
+        energy is ``U = −m (g_x (x − x0) + g_y (y − y0))``, bitwise ``m g (y − y0)`` at
+        ``g_x = 0`` (:mod:`bumpsim.solvers.common`);
+    y_floor : lower bound of the centre of mass's height, for the energy-growth guard
+        (:func:`bumpsim.solvers.common.growth_limit`, shared with the disc kernel);
     touched0 : base clumps (0-based) that count as already touched at the start;
     local_min_test : rest also needs (x, θ) to be a local minimum of the rigid contact height
         (:func:`_at_local_min`, probe steps ``probe_x`` m and ``probe_th`` rad).
@@ -246,7 +249,10 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     h = 0.5 * dt / mass
     hdt = 0.5 * dt
     hi_ = 0.5 * dt / inertia
-    gdt2 = 0.5 * gravity * dt
+    gxdt2 = 0.5 * gx * dt
+    gydt2 = 0.5 * gy * dt
+    w_x = -(mass * gx)          # weight coefficients: U = w_x (x - x0) + w_y (y - y0)
+    w_y = -(mass * gy)
     no_tension = dashpot_mode == DASHPOT_NO_TENSION
     lever_max = 0.0
     for a in range(na):
@@ -295,8 +301,8 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         power += (f - fe[k]) * vn
         e_s += strain_energy(law, kk[k], ovl[k])
     e_beta = 0.0
-    e_t0 = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w + e_s
-    e_ref = e_t0 + mass * gravity * y0      # energy above the base line, for the growth guard
+    e_0 = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w + e_s   # ledger, U = 0
+    e_limit = growth_limit(e_0, w_y, y0, y_floor)
     t = 0.0
     steps = 0
     n_s = 0
@@ -314,19 +320,9 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         # ---- output (decimated)
         if t >= next_out - 1e-12 * output_every:
             if n_s < n_out:
-                samples[n_s, 0] = t
-                samples[n_s, 1] = x
-                samples[n_s, 2] = y
-                samples[n_s, 3] = vx
-                samples[n_s, 4] = vy
-                samples[n_s, 5] = w
-                samples[n_s, 6] = th
-                samples[n_s, 7] = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w
-                samples[n_s, 8] = e_s
-                samples[n_s, 9] = mass * gravity * (y - y0)
-                samples[n_s, 10] = e_beta
-                samples[n_s, 11] = fx
-                samples[n_s, 12] = fy
+                write_sample(samples, n_s, t, x, y, vx, vy, w, th,
+                             0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w, e_s,
+                             potential(w_x, w_y, x, y, x0, y0), e_beta, fx, fy)
                 n_s += 1
             next_out += output_every
         if status != RUNNING:
@@ -337,8 +333,8 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             continue
 
         # ---- opening half kick and drift
-        vhx = vx + h * fx
-        vhy = vy + h * fy - gdt2
+        vhx = vx + h * fx + gxdt2
+        vhy = vy + h * fy + gydt2
         x_old_vx = vx
         x += dt * vhx
         y += dt * vhy
@@ -371,9 +367,9 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             on[k] = True
         if rotate:
             vx, vy, w = _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia,
-                               hdt, gdt2)
+                               hdt, gxdt2, gydt2)
         else:
-            vx, vy = _kick2(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2)
+            vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
         if no_tension:
             for _it in range(3):
                 changed = False
@@ -387,9 +383,9 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                     break
                 if rotate:
                     vx, vy, w = _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass,
-                                       inertia, hdt, gdt2)
+                                       inertia, hdt, gxdt2, gydt2)
                 else:
-                    vx, vy = _kick2(vhx, vhy, nc, nx, ny, fe, cc, on, h, gdt2)
+                    vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
         fx = 0.0
         fy = 0.0
         tq = 0.0
@@ -422,24 +418,15 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                 continue
             j = cj[k]
             if n_i < max_impacts:
-                impacts[n_i, 0] = t
-                impacts[n_i, 1] = x
-                impacts[n_i, 2] = j + 1
-                impacts[n_i, 3] = -(vx * nx[k] + vy * ny[k] + w * lev[k])
+                record_impact(impacts, n_i, t, x, j + 1, -(vx * nx[k] + vy * ny[k] + w * lev[k]))
                 n_i += 1
             if not touched[j]:
                 touched[j] = True
                 if pend >= 0:
-                    colls[pend, 5] = vx
-                    colls[pend, 7] = e_beta - colls[pend, 7]
-                colls[n_c, 0] = t
-                colls[n_c, 1] = x
-                colls[n_c, 2] = j + 1
-                colls[n_c, 3] = math.atan2(y, x - cx[j])
-                colls[n_c, 4] = x_old_vx
-                colls[n_c, 6] = (0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w
-                                 + e_s + mass * gravity * (y - y0))
-                colls[n_c, 7] = e_beta
+                    close_collision(colls, pend, vx, e_beta)
+                open_collision(colls, n_c, t, x, j + 1, math.atan2(y, x - cx[j]), x_old_vx,
+                               0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w
+                               + e_s + potential(w_x, w_y, x, y, x0, y0), e_beta)
                 pend = n_c
                 pend_clump = j
                 pend_seen_out = False
@@ -455,12 +442,10 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                 if vn < 0.0:
                     pend_seen_out = True
                 elif pend_seen_out:
-                    colls[pend, 5] = vx
-                    colls[pend, 7] = e_beta - colls[pend, 7]
+                    close_collision(colls, pend, vx, e_beta)
                     pend = -1
             else:
-                colls[pend, 5] = vx
-                colls[pend, 7] = e_beta - colls[pend, 7]
+                close_collision(colls, pend, vx, e_beta)
                 pend = -1
         for k in range(nc):
             prev_key[k] = ca[k] * n_base + cb[k]
@@ -468,19 +453,19 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
 
         # ---- health and rest
         e_k = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w
-        e_m = e_k + e_s + mass * gravity * (y - y0)
+        e_m = e_k + e_s + potential(w_x, w_y, x, y, x0, y0)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(vx)
                 and math.isfinite(vy) and math.isfinite(w)) or bad \
-                or (e_m + e_beta - e_t0) > 0.05 * e_ref:
+                or (e_m + e_beta - e_0) > e_limit:
             status = UNSTABLE
         elif status == RUNNING:
             speed = math.sqrt(vx * vx + vy * vy + (w * lever_max) ** 2)
-            # a disc on discs rests only leaning on two contacts (as dem.py: one frictionless
+            # a disc on discs rests only leaning on two contacts (as dem_disc: one frictionless
             # contact is a crest balance); a clump's resting state is judged by the local-minimum
             # test instead
             if speed < rest_speed and (nc >= 2 or (local_min_test and nc > 0)):
-                u_left = mass * gravity * (crest_left[i] - y0)
-                u_right = mass * gravity * (crest_right[i] - y0)
+                u_left = w_y * (crest_left[i] - y0)      # (g_x = 0; see dem_disc)
+                u_right = w_y * (crest_right[i] - y0)
                 trapped = e_m < u_left and e_m < u_right
                 if trapped and local_min_test:
                     trapped = _at_local_min(x, th, rotate, probe_x, probe_th, i, lo, hi, cx,
@@ -498,175 +483,5 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             next_out = t
 
     if pend >= 0:
-        colls[pend, 5] = vx
-        colls[pend, 7] = e_beta - colls[pend, 7]
+        close_collision(colls, pend, vx, e_beta)
     return samples, n_s, colls, n_c, impacts, n_i, status, steps
-
-
-# --------------------------------------------------------------------------- Python driver
-#: damping ratio of the settling phase of a trough start (a preparation step, like PFC's
-#: cycling to equilibrium before the experiment; not part of the experiment's ledger)
-SETTLE_DAMPING = 0.9
-#: simulated time allowed for settling (s)
-SETTLE_T_MAX = 5.0
-
-
-def body_shape(scene):
-    """The moving body as a :class:`bumpsim.clumps.Clump` (clump A for a plain disc)."""
-    from .clumps import make_clump
-
-    return scene.body_clump if scene.body_clump is not None else make_clump("A",
-                                                                            scene.body_radius)
-
-
-def rotates(scene) -> bool:
-    """Is the rotation integrated? Only for ``rotation: free`` and a body whose discs are not
-    all centred on its centre of mass (a single disc can take no torque: no rotation work)."""
-    return scene.rotation == "free" and body_shape(scene).lever > 0.0
-
-
-def _mass_factor(scene) -> float:
-    """``√(m_eff/m)`` of the stiffest rotating contact: ``1/m_eff = 1/m + L²/I`` with L the
-    largest lever (1 when the rotation is not integrated)."""
-    if not rotates(scene):
-        return 1.0
-    body = body_shape(scene)
-    m = scene.body_mass
-    inertia = body.inertia(float(scene.config["body"]["density"]))
-    return math.sqrt(1.0 / (1.0 + m * body.lever ** 2 / inertia))
-
-
-def time_step(scene) -> float:
-    """``solver.dt``, or for ``auto`` the disc rule of :meth:`Scene.contact_period` (with the
-    equivalent disc's Hertz K, an upper bound of every sub-disc pair's K) shortened by
-    ``√(m_eff/m)`` for a rotating body (:func:`_mass_factor`)."""
-    dt = scene.solver["dt"]
-    if dt == "auto":
-        return scene.solver["dt_safety"] * scene.contact_period() * _mass_factor(scene)
-    return float(dt)
-
-
-def clump_arrays(scene) -> dict:
-    """The flat arrays :func:`run_clump` needs, derived once from the scene."""
-    from . import dem
-    from .clumps import base_discs, probe_steps
-    from .contact import hertz_coefficient
-
-    body = body_shape(scene)
-    tmpl = scene.base_clump
-    ex, ey, er, cstart, cbound = base_discs(scene.base_x, scene.base_r, tmpl)
-    creach = body.bounding_radius + cbound
-    lo, hi = dem.reach_ranges(scene.base_x, creach)
-    c = scene.contact
-    if c["law"] == "hertz":
-        stiff = hertz_coefficient(c["shear_modulus"], c["poisson"], body.r[:, None],
-                                  er[None, :])
-    else:
-        stiff = np.full((body.n_discs, len(er)), float(c["stiffness"]))
-    free = rotates(scene)
-    local_min = not (body.n_discs == 1 and tmpl is None)
-    if local_min:
-        # clumps: the rest test is "slow, in contact and at a local minimum of the rigid
-        # contact height" (docs/clumps.md); the crest-energy test is off
-        crest_l = crest_r = np.full(len(scene.base_x), np.inf)
-    else:
-        # a disc on discs: dem.py's test (energy below the nearest crests on both sides)
-        on_env = scene.on_envelope
-        crest_l, crest_r = dem.crest_heights(scene.base_x, body.r[0] + scene.base_r, on_env)
-    probe_x, probe_th = probe_steps(body, scene.base_r)
-    return dict(cx=np.ascontiguousarray(scene.base_x, dtype=float), creach=creach,
-                cbound=cbound, cstart=cstart, ex=ex, ey=ey, er=er,
-                stiff=np.ascontiguousarray(stiff), damp=scene.damping_factor(), lo=lo, hi=hi,
-                crest_left=crest_l, crest_right=crest_r,
-                bx=body.x.copy(), by=body.y.copy(), brad=body.r.copy(),
-                inertia=body.inertia(float(scene.config["body"]["density"])), free=free,
-                local_min=local_min, probe_x=probe_x, probe_th=probe_th)
-
-
-def _call(a, scene, damp, x0, y0, th0, vx0, vy0, w0, touched0, dt, t_max, output_every,
-          max_impacts, settling=False):
-    from .contact import DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES
-
-    c, s = scene.contact, scene.solver
-    # settling: at rest = slow for rest_time (an unstable symmetric equilibrium is accepted)
-    crest_l = np.full(len(a["cx"]), np.inf) if settling else a["crest_left"]
-    crest_r = np.full(len(a["cx"]), np.inf) if settling else a["crest_right"]
-    return run_clump(a["cx"], a["creach"], a["cbound"], a["cstart"], a["ex"], a["ey"], a["er"],
-                     a["stiff"], damp, a["lo"], a["hi"], crest_l, crest_r,
-                     a["bx"], a["by"], a["brad"], LAW_CODES[c["law"]],
-                     STIFFNESS_CODES[c["dashpot_stiffness"]], DASHPOT_CODES[c["dashpot"]],
-                     scene.body_mass, a["inertia"], a["free"], scene.gravity,
-                     float(x0), float(y0), float(th0), float(vx0), float(vy0), float(w0),
-                     np.asarray(touched0, dtype=np.int64), dt, float(t_max),
-                     float(output_every), float(s["rest_speed"]), float(s["rest_time"]),
-                     int(max_impacts), a["local_min"] and not settling, a["probe_x"],
-                     a["probe_th"])
-
-
-def simulate_clump(scene, x0=None, y0=None, vx0=None, vy0=None, omega0=0.0, theta0=None,
-                   settle=None, max_impacts=100_000):
-    """Run the clump kernel on ``scene`` (the initial state is overridable for tests).
-
-    A trough start with ``start.settle`` (default) first lets the body come to rest from its
-    placement (zero velocity, damping ratio :data:`SETTLE_DAMPING`, otherwise the scene's
-    contact law); the run proper starts from that state with ``v0`` and a fresh ledger
-    (``E_β = 0``, ``U`` referred to the settled height). The start actually used is returned
-    in ``extra_attrs`` (``x_start``, ``y_start``, ``theta_start``).
-    """
-    from .api import unstable_reason
-
-    import time
-
-    from .trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS, STATUS_NAMES,
-                             Trajectory)
-
-    s = scene.solver
-    a = clump_arrays(scene)
-    dt = time_step(scene)
-    x0 = scene.x0 if x0 is None else float(x0)
-    y0 = scene.y0 if y0 is None else float(y0)
-    vx0 = scene.vx0 if vx0 is None else float(vx0)
-    vy0 = scene.vy0 if vy0 is None else float(vy0)
-    theta0 = scene.theta0 if theta0 is None else float(theta0)
-    if settle is None:
-        settle = scene.start_trough > 0 and scene.config["start"].get("settle", True)
-    if scene.start_trough > 0:
-        touched0 = [scene.start_trough - 1, scene.start_trough]
-    else:
-        touched0 = [int(np.clip(np.searchsorted(scene.base_x, x0, side="right") - 1, 0,
-                                len(scene.base_x) - 1))]
-    t0 = time.perf_counter()
-    settle_steps = 0
-    if settle:
-        damp_s = 2.0 * SETTLE_DAMPING * np.sqrt(scene.mass_ratio() * scene.body_mass)
-        out = _call(a, scene, damp_s, x0, y0, theta0, 0.0, 0.0, 0.0, touched0, dt,
-                    SETTLE_T_MAX, SETTLE_T_MAX, 1, settling=True)
-        samples, n_s, *_rest, status, settle_steps = out
-        if STATUS_NAMES.get(int(status)) != "rest":
-            from .scene import SceneError
-
-            raise SceneError(
-                f"start.trough = {scene.start_trough}: the body did not settle at rest within "
-                f"{SETTLE_T_MAX} s (status {STATUS_NAMES.get(int(status), status)})")
-        x0, y0, theta0 = (float(v) for v in samples[n_s - 1, [1, 2, 6]])
-    out = _call(a, scene, a["damp"], x0, y0, theta0, vx0, vy0, omega0, touched0, dt,
-                s["t_max"], s["output_every"], max_impacts)
-    wall = time.perf_counter() - t0
-    samples, n_s, colls, n_c, impacts, n_i, status, steps = out
-    body = body_shape(scene)
-    stable = scene.stable_time_step() * _mass_factor(scene)
-    return Trajectory(
-        samples={name: samples[:n_s, k].copy() for k, name in enumerate(SAMPLE_FIELDS)},
-        collisions={name: colls[:n_c, k].copy() for k, name in enumerate(COLLISION_FIELDS)},
-        impacts={name: impacts[:n_i, k].copy() for k, name in enumerate(IMPACT_FIELDS)},
-        status=STATUS_NAMES[int(status)], steps=int(steps), wall_seconds=wall,
-        extra_attrs={"dt": dt, "dt_stable_estimate": stable,
-                     "impacts_truncated": int(n_i >= max_impacts),
-                     "kernel": "dem_clump", "rotation": scene.rotation,
-                     "rotation_integrated": int(a["free"]),
-                     "body_clump": body.name, "body_inertia": a["inertia"],
-                     "base_clump": scene.base_clump.name if scene.base_clump is not None else "A",
-                     "x_start": x0, "y_start": y0, "theta_start": theta0,
-                     "start_trough": scene.start_trough, "settle_steps": int(settle_steps),
-                     "status_reason": (unstable_reason(scene) if status == UNSTABLE else "")},
-    )

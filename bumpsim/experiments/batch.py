@@ -1,0 +1,77 @@
+"""Batch runs: cartesian sweeps of scene keys run in one process (``bumpsim batch``), each run
+reduced to its metrics (:mod:`.metrics`) and collected in a summary (:mod:`.summary`)."""
+from __future__ import annotations
+
+import itertools
+import re
+from pathlib import Path
+
+import xarray as xr
+
+from .metrics import run_record
+from .progress import progress
+from .summary import summary_dataset
+
+
+# --------------------------------------------------------------------------------- sweeps
+def parse_sweep(text: str) -> tuple[str, list]:
+    """``'contact.damping=0.1,0.5'`` -> ``('contact.damping', [0.1, 0.5])``;
+    ``'surface.sample=0:25'`` (integers start:stop[:step]) -> ``('surface.sample', [0, …, 24])``.
+    """
+    from ..scene import SceneError, yaml_load
+
+    if "=" not in text:
+        raise SceneError(f"--sweep {text!r}: expected key=v1,v2,... or key=start:stop")
+    key, raw = (s.strip() for s in text.split("=", 1))
+    m = re.fullmatch(r"(-?\d+):(-?\d+)(?::(\d+))?", raw)
+    if m:
+        a, b, step = int(m[1]), int(m[2]), int(m[3] or 1)
+        values = list(range(a, b, step))
+    else:
+        values = [yaml_load(v) for v in raw.split(",") if v.strip()]
+    if not values:
+        raise SceneError(f"--sweep {text!r}: no values")
+    return key, values
+
+
+def expand_sweeps(sweeps) -> list[list[tuple[str, object]]]:
+    """Cartesian product of ``[(key, values), ...]`` -> list of cases ``[(key, value), ...]``."""
+    if not sweeps:
+        return [[]]
+    keys = [k for k, _ in sweeps]
+    return [list(zip(keys, combo)) for combo in itertools.product(*(v for _, v in sweeps))]
+
+
+def case_name(case) -> str:
+    """File-name-safe case name ``key~value_key~value`` (last component of each dotted key)."""
+    if not case:
+        return "case"
+    return "_".join(f"{k.rsplit('.', 1)[-1]}~{v}" for k, v in case)
+
+
+
+def run_batch(scene=None, overrides=(), sweeps=(), runs_dir=None, collision_index=15,
+              show_progress=True) -> xr.Dataset:
+    """Run every case of the cartesian ``sweeps`` over ``scene`` + ``overrides`` in this process
+    and return their summary (one numba load for all; a tqdm bar on stderr).
+
+    ``runs_dir``: also write each run's full result there as ``<case>.nc``.
+    """
+    from ..api import run
+    from ..result import write_netcdf
+    from ..scene import SceneError, load_scene
+
+    cases = expand_sweeps(list(sweeps))
+    it = progress(cases, desc="batch") if show_progress else cases
+    records = []
+    for case in it:
+        name = case_name(case)
+        try:
+            sc = load_scene(scene, list(overrides) + list(case))
+        except SceneError as exc:
+            raise SceneError(f"case {name}: {exc}") from None
+        ds = run(sc)
+        if runs_dir is not None:
+            write_netcdf(ds, Path(runs_dir) / f"{name}.nc")
+        records.append(run_record(ds, name, collision_index, sc.config))
+    return summary_dataset(records, collision_index)

@@ -1,0 +1,134 @@
+"""Jitted pieces both DEM kernels (:mod:`~bumpsim.solvers.dem_disc`,
+:mod:`~bumpsim.solvers.dem_body`) share: output rows, collision bookkeeping, the closing half
+kick of a non-rotating body and the one energy-growth guard (SPEC §2, §7 "numerical
+stability").
+
+Small ``@njit`` functions that LLVM inlines into the kernels; they perform the same
+floating-point operations in the same order as the inline code they replaced, so results are
+bitwise unchanged (``tests/test_golden.py``). The package keys numba's cache on a hash of every
+kernel source (``bumpsim/__init__.py``), so editing this module recompiles both kernels.
+
+Gravity is a vector ``(g_x, g_y)`` in the frame of the line of base centres (today
+``(0, −g)``; SPEC §9.1 slopes give ``g (sin θ, −cos θ)``). The kernels take the *weight
+coefficients* ``w_x = −m g_x``, ``w_y = −m g_y`` and write the potential energy as
+``U = w_x (x − x0) + w_y (y − y0) = −m (g_x (x − x0) + g_y (y − y0))``: at ``g_x = 0`` this
+is bitwise ``m g (y − y0)`` (``w_y = m g`` exactly; the x term is a signed zero that adds
+nothing), which ``−m (g_x Δx + g_y Δy)`` would not be (a different rounding order).
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+_JIT = dict(cache=True, error_model="numpy")
+
+N_SAMPLE = 13   # t x y vx vy omega theta E_k E_s U E_beta Fx Fy
+N_COLL = 8      # t x disc angle vx_before vx_after E_m dE
+N_IMPACT = 4    # t x disc vn
+
+#: a run whose energy ledger ``E_k + E_s + U + E_β`` grows by more than this fraction of the
+#: exchangeable energy (:func:`growth_limit`) is stopped as ``unstable`` (both DEM kernels)
+ENERGY_GROWTH_TOL = 0.01
+
+
+@numba.njit(**_JIT)
+def growth_limit(e_0, w_y, y0, y_floor):
+    """The energy-growth guard's threshold (J): ``ENERGY_GROWTH_TOL`` of the energy the body can
+    exchange, its initial ledger ``e_0 = E_k(0) + E_s(0)`` plus the potential energy
+    ``w_y (y0 − y_floor)`` down to ``y_floor``, a lower bound of its centre's height
+    (:func:`bumpsim.solvers.profile.profile_floor` for a disc; the base line for a clump).
+    A ledger ``E_t − e_0`` above it is no integration error any more (docs/performance.md).
+    With a slope (``g_x ≠ 0``, SPEC §9.1) the exchangeable energy also grows with the distance
+    travelled down the slope: the slope change has to extend this scale."""
+    return ENERGY_GROWTH_TOL * (e_0 + w_y * max(y0 - y_floor, 0.0))
+
+
+@numba.njit(**_JIT)
+def potential(w_x, w_y, x, y, x0, y0):
+    """Gravity potential ``U = w_x (x − x0) + w_y (y − y0)`` (J), ``w = −m g`` (module doc)."""
+    return w_x * (x - x0) + w_y * (y - y0)
+
+
+@numba.njit(**_JIT)
+def closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2):
+    """Closing half kick of a non-rotating body, implicit in the dashpot: solve
+    ``(I + h C) v = v_half + h F_e + g Δt/2`` for v, ``h = Δt/(2m)``, ``C = Σ c_k n_k n_kᵀ``
+    over the active contacts (``gxdt2, gydt2`` = ``g Δt/2``); a 2×2 solve."""
+    axx = 1.0
+    axy = 0.0
+    ayy = 1.0
+    bx = vhx + gxdt2
+    by = vhy + gydt2
+    for k in range(nc):
+        if on[k]:
+            hc = h * cc[k]
+            axx += hc * nx[k] * nx[k]
+            axy += hc * nx[k] * ny[k]
+            ayy += hc * ny[k] * ny[k]
+            bx += h * fe[k] * nx[k]
+            by += h * fe[k] * ny[k]
+    det = axx * ayy - axy * axy
+    return (ayy * bx - axy * by) / det, (axx * by - axy * bx) / det
+
+
+@numba.njit(**_JIT)
+def write_sample(samples, n_s, t, x, y, vx, vy, w, th, e_k, e_s, u, e_beta, fx, fy):
+    """Fill output row ``n_s`` (:data:`bumpsim.trajectory.SAMPLE_FIELDS` order)."""
+    samples[n_s, 0] = t
+    samples[n_s, 1] = x
+    samples[n_s, 2] = y
+    samples[n_s, 3] = vx
+    samples[n_s, 4] = vy
+    samples[n_s, 5] = w
+    samples[n_s, 6] = th
+    samples[n_s, 7] = e_k
+    samples[n_s, 8] = e_s
+    samples[n_s, 9] = u
+    samples[n_s, 10] = e_beta
+    samples[n_s, 11] = fx
+    samples[n_s, 12] = fy
+
+
+@numba.njit(**_JIT)
+def record_impact(impacts, n_i, t, x, disc, vn):
+    """Impact row ``n_i``: time, x, 1-based base index, normal approach speed."""
+    impacts[n_i, 0] = t
+    impacts[n_i, 1] = x
+    impacts[n_i, 2] = disc
+    impacts[n_i, 3] = vn
+
+
+@numba.njit(**_JIT)
+def open_collision(colls, n_c, t, x, disc, angle, vx_before, e_m, e_beta):
+    """Primary-collision row ``n_c`` at its first contact (eq. 44's angle, ``E_m``); column 7
+    holds ``E_β`` at onset until :func:`close_collision` turns it into the dissipated energy."""
+    colls[n_c, 0] = t
+    colls[n_c, 1] = x
+    colls[n_c, 2] = disc
+    colls[n_c, 3] = angle
+    colls[n_c, 4] = vx_before
+    colls[n_c, 6] = e_m
+    colls[n_c, 7] = e_beta
+
+
+@numba.njit(**_JIT)
+def close_collision(colls, pend, vx, e_beta):
+    """End of primary collision ``pend``'s impulsive phase: ``v_x`` after, ``ΔE = ΔE_β``."""
+    colls[pend, 5] = vx
+    colls[pend, 7] = e_beta - colls[pend, 7]
+
+
+@numba.njit(**_JIT)
+def grow(a, rows):
+    """A copy of ``a`` with ``rows`` rows (>= its own), the new rows zero."""
+    b = np.zeros((rows, a.shape[1]))
+    b[:a.shape[0]] = a
+    return b
+
+
+@numba.njit(**_JIT)
+def capacity(buf, limit):
+    """Rows usable before ``buf`` must grow; ``limit`` rows are never exceeded (no growth due)."""
+    if buf.shape[0] >= limit:
+        return np.iinfo(np.int64).max
+    return buf.shape[0]

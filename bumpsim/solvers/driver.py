@@ -1,0 +1,239 @@
+"""The one Python driver of the two DEM kernels: scene → kernel arrays → kernel → Trajectory.
+
+:func:`simulate_disc` runs the fast frictionless-disc kernel (:mod:`.dem_disc`),
+:func:`simulate_clump` the rotating-body kernel (:mod:`.dem_body`; clumps, trough starts). Both
+share the start state, gravity vector, energy-guard floor, the buffer → :class:`Trajectory`
+conversion and the run attributes (:func:`_trajectory`); only the per-kernel arrays differ
+(:func:`disc_arrays`, :func:`clump_arrays`). The kernels themselves know nothing of scenes.
+"""
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ..contact import DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES, hertz_coefficient
+from ..errors import SceneError
+from ..trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS, STATUS_NAMES,
+                          UNSTABLE, Trajectory)
+from . import setup
+from .dem_body import run_clump
+from .dem_disc import run_disc
+from .profile import crest_heights, profile_floor, reach_ranges
+
+#: impacts recorded per run at most (further ones are counted in ``steps`` but not listed)
+MAX_IMPACTS = 100_000
+#: damping ratio of the settling phase of a trough start (a preparation step, like PFC's
+#: cycling to equilibrium before the experiment; not part of the experiment's ledger)
+SETTLE_DAMPING = 0.9
+#: simulated time allowed for settling (s)
+SETTLE_T_MAX = 5.0
+
+
+# ------------------------------------------------------------------------------ shared parts
+def _modes(scene) -> tuple[int, int, int]:
+    c = scene.contact
+    return LAW_CODES[c["law"]], STIFFNESS_CODES[c["dashpot_stiffness"]], DASHPOT_CODES[c["dashpot"]]
+
+
+def _start_state(scene, x0, y0, vx0, vy0) -> tuple[float, float, float, float]:
+    """The scene's initial state with optional overrides (head-on impact tests)."""
+    return (scene.x0 if x0 is None else float(x0), scene.y0 if y0 is None else float(y0),
+            scene.vx0 if vx0 is None else float(vx0), scene.vy0 if vy0 is None else float(vy0))
+
+
+def _start_interval(base_x, x0) -> int:
+    """0-based i with ``x_i <= x0 < x_{i+1}`` (clipped to the row)."""
+    return int(np.clip(np.searchsorted(base_x, x0, side="right") - 1, 0, len(base_x) - 1))
+
+
+def _trajectory(scene, out, wall, dt, dt_stable, max_impacts, extra=None) -> Trajectory:
+    """The kernel's output buffers as a :class:`Trajectory` with the attributes every DEM run
+    carries (``dt``, ``dt_stable_estimate``, ``impacts_truncated``, ``status_reason``)."""
+    samples, n_s, colls, n_c, impacts, n_i, status, steps = out
+    attrs = {"dt": dt, "dt_stable_estimate": dt_stable,
+             "impacts_truncated": int(n_i >= max_impacts)}
+    attrs.update(extra or {})
+    attrs["status_reason"] = (setup.unstable_reason(scene, dt, dt_stable)
+                              if status == UNSTABLE else "")
+    note = setup.time_step_note(scene)
+    if note:
+        attrs["notes"] = "; ".join([*scene.notes, note])
+    return Trajectory(
+        samples={name: samples[:n_s, k].copy() for k, name in enumerate(SAMPLE_FIELDS)},
+        collisions={name: colls[:n_c, k].copy() for k, name in enumerate(COLLISION_FIELDS)},
+        impacts={name: impacts[:n_i, k].copy() for k, name in enumerate(IMPACT_FIELDS)},
+        status=STATUS_NAMES[int(status)], steps=int(steps), wall_seconds=wall,
+        extra_attrs=attrs)
+
+
+# ------------------------------------------------------------------------------ disc kernel
+def disc_arrays(scene) -> dict:
+    """The per-disc arrays :func:`~bumpsim.solvers.dem_disc.run_disc` needs, derived once."""
+    reach = scene.body_radius + scene.base_r
+    lo, hi = reach_ranges(scene.base_x, reach)
+    crest_l, crest_r = crest_heights(scene.base_x, reach, scene.on_envelope)
+    return dict(base_x=scene.base_x, reach=reach, stiffness=setup.stiffness(scene),
+                damp=setup.damping_factor(scene),
+                max_overlap=0.5 * np.minimum(scene.body_radius, scene.base_r),
+                lo=lo, hi=hi, crest_left=crest_l, crest_right=crest_r,
+                y_floor=profile_floor(scene.base_x, reach))
+
+
+def disc_kernel_args(scene, a, dt, x0, y0, vx0, vy0, *, t_max=None, output_every=None,
+                     rest_speed=None, max_impacts=MAX_IMPACTS) -> tuple:
+    """Positional arguments of :func:`~bumpsim.solvers.dem_disc.run_disc` (benchmarks call the
+    kernel with them directly)."""
+    s = scene.solver
+    gx, gy = setup.gravity_vector(scene)
+    return (a["base_x"], a["reach"], a["stiffness"], a["damp"], a["max_overlap"], a["lo"],
+            a["hi"], a["crest_left"], a["crest_right"], *_modes(scene), scene.body_mass,
+            gx, gy, a["y_floor"], float(x0), float(y0), float(vx0), float(vy0),
+            _start_interval(scene.base_x, x0), float(dt),
+            float(s["t_max"] if t_max is None else t_max),
+            float(s["output_every"] if output_every is None else output_every),
+            float(s["rest_speed"] if rest_speed is None else rest_speed),
+            float(s["rest_time"]), int(max_impacts))
+
+
+def simulate_disc(scene, x0=None, y0=None, vx0=None, vy0=None) -> Trajectory:
+    """Run the frictionless-disc kernel on ``scene`` (initial state overridable)."""
+    x0, y0, vx0, vy0 = _start_state(scene, x0, y0, vx0, vy0)
+    dt = setup.time_step(scene)
+    args = disc_kernel_args(scene, disc_arrays(scene), dt, x0, y0, vx0, vy0)
+    t0 = time.perf_counter()
+    out = run_disc(*args)
+    wall = time.perf_counter() - t0
+    return _trajectory(scene, out, wall, dt, setup.stable_time_step(scene), MAX_IMPACTS)
+
+
+# ------------------------------------------------------------------------------ body kernel
+def body_shape(scene):
+    """The moving body as a :class:`bumpsim.clumps.Clump` (clump A for a plain disc)."""
+    from ..clumps import make_clump
+
+    return (scene.body_clump if scene.body_clump is not None
+            else make_clump("A", scene.body_radius))
+
+
+def rotates(scene) -> bool:
+    """Is the rotation integrated? Only for ``rotation: free`` and a body whose discs are not
+    all centred on its centre of mass (a single disc can take no torque: no rotation work)."""
+    return scene.rotation == "free" and body_shape(scene).lever > 0.0
+
+
+def rotation_mass_factor(scene) -> float:
+    """``√(m_eff/m)`` of the stiffest rotating contact: ``1/m_eff = 1/m + L²/I`` with L the
+    largest lever (1 when the rotation is not integrated); shortens ``dt: auto``."""
+    if not rotates(scene):
+        return 1.0
+    body = body_shape(scene)
+    m = scene.body_mass
+    inertia = body.inertia(float(scene.config["body"]["density"]))
+    return math.sqrt(1.0 / (1.0 + m * body.lever ** 2 / inertia))
+
+
+def clump_arrays(scene) -> dict:
+    """The flat arrays :func:`~bumpsim.solvers.dem_body.run_clump` needs, derived once."""
+    from ..clumps import base_discs, probe_steps
+
+    body = body_shape(scene)
+    tmpl = scene.base_clump
+    ex, ey, er, cstart, cbound = base_discs(scene.base_x, scene.base_r, tmpl)
+    creach = body.bounding_radius + cbound
+    lo, hi = reach_ranges(scene.base_x, creach)
+    c = scene.contact
+    if c["law"] == "hertz":
+        stiff = hertz_coefficient(c["shear_modulus"], c["poisson"], body.r[:, None],
+                                  er[None, :])
+    else:
+        stiff = np.full((body.n_discs, len(er)), float(c["stiffness"]))
+    disc_on_discs = body.n_discs == 1 and tmpl is None
+    if disc_on_discs:
+        # a disc on discs: the disc kernel's rest test (energy below the crests on both sides)
+        # and its energy floor
+        reach = body.r[0] + scene.base_r
+        crest_l, crest_r = crest_heights(scene.base_x, reach, scene.on_envelope)
+        y_floor = profile_floor(scene.base_x, reach)
+    else:
+        # clumps: the rest test is "slow, in contact and at a local minimum of the rigid
+        # contact height" (docs/clumps.md), the crest-energy test is off; the energy floor is
+        # the base line (a clump's centre of mass stays above the line of base centres)
+        crest_l = crest_r = np.full(len(scene.base_x), np.inf)
+        y_floor = 0.0
+    probe_x, probe_th = probe_steps(body, scene.base_r)
+    return dict(cx=np.ascontiguousarray(scene.base_x, dtype=float), creach=creach,
+                cbound=cbound, cstart=cstart, ex=ex, ey=ey, er=er,
+                stiff=np.ascontiguousarray(stiff), damp=setup.damping_factor(scene), lo=lo,
+                hi=hi, crest_left=crest_l, crest_right=crest_r,
+                bx=body.x.copy(), by=body.y.copy(), brad=body.r.copy(),
+                inertia=body.inertia(float(scene.config["body"]["density"])),
+                free=rotates(scene), local_min=not disc_on_discs, y_floor=y_floor,
+                probe_x=probe_x, probe_th=probe_th)
+
+
+def _run_clump(a, scene, damp, x0, y0, th0, vx0, vy0, w0, touched0, dt, t_max, output_every,
+               max_impacts, settling=False):
+    s = scene.solver
+    gx, gy = setup.gravity_vector(scene)
+    # settling: at rest = slow for rest_time (an unstable symmetric equilibrium is accepted)
+    crest_l = np.full(len(a["cx"]), np.inf) if settling else a["crest_left"]
+    crest_r = np.full(len(a["cx"]), np.inf) if settling else a["crest_right"]
+    return run_clump(a["cx"], a["creach"], a["cbound"], a["cstart"], a["ex"], a["ey"], a["er"],
+                     a["stiff"], damp, a["lo"], a["hi"], crest_l, crest_r,
+                     a["bx"], a["by"], a["brad"], *_modes(scene),
+                     scene.body_mass, a["inertia"], a["free"], gx, gy, a["y_floor"],
+                     float(x0), float(y0), float(th0), float(vx0), float(vy0), float(w0),
+                     np.asarray(touched0, dtype=np.int64), dt, float(t_max),
+                     float(output_every), float(s["rest_speed"]), float(s["rest_time"]),
+                     int(max_impacts), a["local_min"] and not settling, a["probe_x"],
+                     a["probe_th"])
+
+
+def simulate_clump(scene, x0=None, y0=None, vx0=None, vy0=None, omega0=0.0, theta0=None,
+                   settle=None, max_impacts=MAX_IMPACTS) -> Trajectory:
+    """Run the rotating-body kernel on ``scene`` (the initial state is overridable for tests).
+
+    A trough start with ``start.settle`` (default) first lets the body come to rest from its
+    placement (zero velocity, damping ratio :data:`SETTLE_DAMPING`, otherwise the scene's
+    contact law); the run proper starts from that state with ``v0`` and a fresh ledger
+    (``E_β = 0``, ``U`` referred to the settled height). The start actually used is returned
+    in ``extra_attrs`` (``x_start``, ``y_start``, ``theta_start``).
+    """
+    s = scene.solver
+    a = clump_arrays(scene)
+    mass_factor = rotation_mass_factor(scene)
+    dt = setup.time_step(scene, mass_factor)
+    x0, y0, vx0, vy0 = _start_state(scene, x0, y0, vx0, vy0)
+    theta0 = scene.theta0 if theta0 is None else float(theta0)
+    if settle is None:
+        settle = scene.start_trough > 0 and scene.config["start"].get("settle", True)
+    if scene.start_trough > 0:
+        touched0 = [scene.start_trough - 1, scene.start_trough]
+    else:
+        touched0 = [_start_interval(scene.base_x, x0)]
+    t0 = time.perf_counter()
+    settle_steps = 0
+    if settle:
+        damp_s = setup.damping_factor(scene, SETTLE_DAMPING)
+        out = _run_clump(a, scene, damp_s, x0, y0, theta0, 0.0, 0.0, 0.0, touched0, dt,
+                         SETTLE_T_MAX, SETTLE_T_MAX, 1, settling=True)
+        samples, n_s, *_rest, status, settle_steps = out
+        if STATUS_NAMES.get(int(status)) != "rest":
+            raise SceneError(
+                f"start.trough = {scene.start_trough}: the body did not settle at rest within "
+                f"{SETTLE_T_MAX} s (status {STATUS_NAMES.get(int(status), status)})")
+        x0, y0, theta0 = (float(v) for v in samples[n_s - 1, [1, 2, 6]])
+    out = _run_clump(a, scene, a["damp"], x0, y0, theta0, vx0, vy0, omega0, touched0, dt,
+                     s["t_max"], s["output_every"], max_impacts)
+    wall = time.perf_counter() - t0
+    body = body_shape(scene)
+    return _trajectory(
+        scene, out, wall, dt, setup.stable_time_step(scene, mass_factor), max_impacts,
+        {"kernel": "dem_clump", "rotation": scene.rotation,
+         "rotation_integrated": int(a["free"]),
+         "body_clump": body.name, "body_inertia": a["inertia"],
+         "base_clump": scene.base_clump.name if scene.base_clump is not None else "A",
+         "x_start": x0, "y_start": y0, "theta_start": theta0,
+         "start_trough": scene.start_trough, "settle_steps": int(settle_steps)})

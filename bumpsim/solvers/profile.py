@@ -1,0 +1,151 @@
+"""The centroid profile: the geometry every solver of a disc on discs shares (SPEC §3, §4).
+
+The moving disc's centre (radius ``r``) stays on or above the upper envelope of the circles of
+radius ``R_j = r + r_j`` about the base centres ``(x_j, 0)``. The rigid solvers
+(:mod:`bumpsim.solvers.event`, :mod:`bumpsim.solvers.paper`) move *on* it
+(:class:`CentroidProfile`); the DEM kernels use it to limit the contact search
+(:func:`reach_ranges`), for their rest test (:func:`crest_heights`) and for the energy-growth
+guard's exchangeable energy (:func:`profile_floor`).
+"""
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from .. import surfaces
+
+# ================================================================================================
+# Geometry: the centroid profile (SPEC §3, §4 "irregular surfaces")
+# ================================================================================================
+class CentroidProfile:
+    """Upper envelope of the circles ``R_j = r + r_j`` about ``(x_j, 0)``, clipped to the
+    substrate ``[x_1, x_N]``.
+
+    Because ``R_j² - (x - x_j)² = (R_j² - x_j²) + 2 x_j x - x²`` the envelope is the upper
+    envelope of the *lines* ``A_j + 2 x_j x`` (a convex-hull sweep over discs sorted by ``x_j``):
+    every disc appears at most once, in order of ``x_j``, and a disc lying wholly below its
+    neighbours' envelope (paper §4.6) does not appear at all. Consecutive arcs meet at a *corner*
+    (possibly formed by non-adjacent discs); every corner is a concave kink, so reaching one while
+    sliding is always an impact on the next arc.
+
+    Attributes (arrays over envelope arcs ``i``, in order of increasing x)
+    ----------------------------------------------------------------------
+    disc : 0-based base-disc index of arc ``i``
+    xl, xr : x-limits of arc ``i`` on the envelope (the substrate ends ``x_1``/``x_N`` at the
+        outer arcs)
+    phi_hi, phi_lo : the corresponding angles on the circle (left end = larger angle)
+    corner_x, corner_y : corner between arc ``i`` and ``i + 1`` (length ``n_arcs - 1``)
+    trough : bool per corner: the corner is a local minimum of the profile (a trough bottom,
+        ``x_left_disc < corner_x < x_right_disc``)
+    """
+
+    def __init__(self, base_x, base_r, body_radius):
+        base_x = np.ascontiguousarray(base_x, dtype=np.float64)
+        base_r = np.ascontiguousarray(base_r, dtype=np.float64)
+        if base_x.ndim != 1 or base_x.shape != base_r.shape or len(base_x) < 1:
+            raise ValueError("base_x and base_r must be 1-D arrays of the same length >= 1")
+        if np.any(np.diff(base_x) <= 0):
+            raise ValueError("base_x must be strictly increasing")
+        if np.any(base_r <= 0) or body_radius <= 0:
+            raise ValueError("radii must be positive")
+        self.base_x, self.base_r, self.body_radius = base_x, base_r, float(body_radius)
+        self.reach = body_radius + base_r
+        self.x_lo, self.x_hi = float(base_x[0]), float(base_x[-1])
+        xs, R = base_x, self.reach
+        arcs = surfaces.centroid_arcs(base_x, base_r, self.body_radius)
+        self.disc = np.array([a[0] for a in arcs], dtype=np.int64)
+        self.xl = np.array([a[1] for a in arcs])
+        self.xr = np.array([a[2] for a in arcs])
+        d = self.disc
+        self.corner_x = self.xr[:-1].copy()
+        dxl = self.corner_x - xs[d[:-1]]
+        dxr = self.corner_x - xs[d[1:]]
+        # the better conditioned of the two circles through the corner
+        yl = np.sqrt(np.maximum(R[d[:-1]] ** 2 - dxl ** 2, 0.0))
+        yr = np.sqrt(np.maximum(R[d[1:]] ** 2 - dxr ** 2, 0.0))
+        self.corner_y = np.where(np.abs(dxl) < np.abs(dxr), yl, yr)
+        if np.any(self.corner_y < self.body_radius):
+            j = int(np.argmax(self.corner_y < self.body_radius))
+            raise ValueError(
+                f"the gap between base discs {d[j] + 1} and {d[j + 1] + 1} is so wide that the "
+                "body would touch the base line y = 0 (not modelled)")
+        self.trough = (xs[d[:-1]] < self.corner_x) & (self.corner_x < xs[d[1:]])
+        self.phi_hi = np.arctan2(np.sqrt(np.maximum(R[d] ** 2 - (self.xl - xs[d]) ** 2, 0)),
+                                 self.xl - xs[d])
+        self.phi_lo = np.arctan2(np.sqrt(np.maximum(R[d] ** 2 - (self.xr - xs[d]) ** 2, 0)),
+                                 self.xr - xs[d])
+        self.arc_of_disc = np.full(len(xs), -1, dtype=np.int64)
+        self.arc_of_disc[d] = np.arange(len(d))
+
+    @property
+    def n_arcs(self) -> int:
+        return len(self.disc)
+
+    def arc_at(self, x: float) -> int:
+        """Envelope arc whose x-interval contains ``x`` (clipped to the first/last arc)."""
+        return int(min(np.searchsorted(self.xr, x, side="left"), self.n_arcs - 1))
+
+    def height(self, x):
+        """Centroid-profile height ``max_j sqrt(R_j² - (x - x_j)²)`` at ``x`` (array ok)."""
+        x = np.asarray(x, dtype=np.float64)
+        i = np.minimum(np.searchsorted(self.xr, x, side="left"), self.n_arcs - 1)
+        k = self.disc[i]
+        return np.sqrt(np.maximum(self.reach[k] ** 2 - (x - self.base_x[k]) ** 2, 0.0))
+
+    def hidden_discs(self) -> np.ndarray:
+        """0-based indices of base discs that are not on the envelope (never touched)."""
+        return np.flatnonzero(self.arc_of_disc < 0)
+
+
+# ================================================================================================
+# The DEM kernels' view of the profile: search ranges, crests, floor
+# ================================================================================================
+def reach_ranges(base_x: np.ndarray, reach: np.ndarray):
+    """For each interval ``[x_i, x_{i+1})`` the index range ``lo[i]..hi[i]`` (inclusive) of base
+    discs whose centroid circle ``R_j`` can reach a body centre in that interval.
+
+    Conservative: ``lo[i]`` is the first j whose running max of ``x_j + R_j`` reaches ``x_i``,
+    ``hi[i]`` the last j whose running min (from the right) of ``x_j - R_j`` is below ``x_{i+1}``.
+    """
+    n = len(base_x)
+    right = np.maximum.accumulate(base_x + reach)
+    left = np.minimum.accumulate((base_x - reach)[::-1])[::-1]
+    upper = np.append(base_x[1:], np.inf)
+    lo = np.searchsorted(right, base_x, side="left")
+    hi = np.searchsorted(left, upper, side="left") - 1
+    return np.clip(lo, 0, n - 1).astype(np.int64), np.clip(hi, 0, n - 1).astype(np.int64)
+
+
+def crest_heights(base_x: np.ndarray, reach: np.ndarray, on_envelope: np.ndarray):
+    """Heights of the nearest centroid-profile crests left (``x_j <= x_i``) and right
+    (``x_j > x_i``) of each interval i: a body whose mechanical energy is below both cannot leave
+    the trough (used by the rest test). ``inf`` where there is no crest on that side."""
+    n = len(base_x)
+    idx = np.arange(n)
+    left_idx = np.maximum.accumulate(np.where(on_envelope, idx, -1))
+    right_src = np.where(on_envelope, idx, n)
+    right_idx = np.minimum.accumulate(right_src[::-1])[::-1]
+    right_idx = np.append(right_idx[1:], n)
+    top = np.append(reach, np.inf)
+    left_h = np.where(left_idx >= 0, top[np.maximum(left_idx, 0)], np.inf)
+    right_h = top[np.minimum(right_idx, n)]
+    return left_h, right_h
+
+
+@numba.njit(cache=True, error_model="numpy")
+def profile_floor(base_x, reach):
+    """A lower bound (m) of the centroid profile's height: the lowest intersection of
+    consecutive centroid circles (on ``[x_j, x_{j+1}]`` the envelope is at least that high; 0
+    where one circle does not reach over the other's centre line)."""
+    y_low = math.inf
+    for j in range(base_x.shape[0] - 1):
+        d = base_x[j + 1] - base_x[j]
+        a = (d * d + reach[j] * reach[j] - reach[j + 1] * reach[j + 1]) / (2.0 * d)
+        h2 = reach[j] * reach[j] - a * a
+        y = math.sqrt(h2) if h2 > 0.0 and 0.0 <= a <= d else 0.0
+        y_low = min(y_low, y)
+    if base_x.shape[0] < 2:
+        y_low = 0.0
+    return y_low
