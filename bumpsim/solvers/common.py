@@ -132,3 +132,49 @@ def capacity(buf, limit):
     if buf.shape[0] >= limit:
         return np.iinfo(np.int64).max
     return buf.shape[0]
+
+
+@numba.njit(**_JIT)
+def contact_buffers(m):
+    """Per-contact scratch arrays for ``m`` contacts: normal ``n_x``, ``n_y``, overlap, elastic
+    force, dashpot coefficient (zeros) and the active flag (True)."""
+    return (np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m),
+            np.ones(m, dtype=np.bool_))
+
+
+@numba.njit(**_JIT)
+def move_pointer(x, i, base_x):
+    """The interval pointer moved incrementally to ``x_i <= x < x_{i+1}`` (clipped to the row):
+    the contact search looks only near it, so a step costs the same for any row length."""
+    n = base_x.shape[0]
+    while i + 1 < n and x >= base_x[i + 1]:
+        i += 1
+    while i > 0 and x < base_x[i]:
+        i -= 1
+    return i
+
+
+@numba.njit(**_JIT)
+def below_crests(e_m, w_y, crest_left, crest_right, i, y0):
+    """Is the mechanical energy ``e_m`` below both neighbouring crests' potential energy (the
+    body cannot leave its trough)? Crest energies from their heights: exact for ``g_x = 0``; a
+    slope (SPEC §9.1) must add the crests' x term."""
+    return e_m < w_y * (crest_left[i] - y0) and e_m < w_y * (crest_right[i] - y0)
+
+
+@numba.njit(**_JIT)
+def rest_clock(trapped, t, slow_since, rest_time):
+    """The rest timer: ``(slow_since, at_rest)`` after a step at time ``t``; a run is at rest
+    when it has been slow and trapped for ``rest_time`` (``slow_since = -1``: not slow)."""
+    if trapped:
+        if slow_since < 0.0:
+            return t, False
+        return slow_since, t - slow_since >= rest_time
+    return -1.0, False
+
+
+@numba.njit(**_JIT)
+def gravity_terms(mass, gx, gy, dt):
+    """``(g_x Δt/2, g_y Δt/2, w_x, w_y)``: the half-kick velocity increments of gravity and the
+    weight coefficients ``w = −m g`` of ``U = w_x (x − x0) + w_y (y − y0)`` (module doc)."""
+    return 0.5 * gx * dt, 0.5 * gy * dt, -(mass * gx), -(mass * gy)

@@ -43,8 +43,9 @@ import numpy as np
 
 from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
 from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
-from .common import (N_COLL, N_IMPACT, N_SAMPLE, close_collision, closing_kick, growth_limit,
-                     open_collision, potential, record_impact, write_sample)
+from .common import (N_COLL, N_IMPACT, N_SAMPLE, below_crests, close_collision, closing_kick,
+                     contact_buffers, gravity_terms, growth_limit, move_pointer, open_collision,
+                     potential, record_impact, rest_clock, write_sample)
 
 MAX_CONTACTS = 64
 
@@ -234,14 +235,9 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     cj = np.zeros(MAX_CONTACTS, dtype=np.int64)
     ca = np.zeros(MAX_CONTACTS, dtype=np.int64)
     cb = np.zeros(MAX_CONTACTS, dtype=np.int64)
-    nx = np.zeros(MAX_CONTACTS)
-    ny = np.zeros(MAX_CONTACTS)
+    nx, ny, ovl, fe, cc, on = contact_buffers(MAX_CONTACTS)
     lev = np.zeros(MAX_CONTACTS)
-    ovl = np.zeros(MAX_CONTACTS)
-    fe = np.zeros(MAX_CONTACTS)
-    cc = np.zeros(MAX_CONTACTS)
     kk = np.zeros(MAX_CONTACTS)
-    on = np.ones(MAX_CONTACTS, dtype=np.bool_)
     prev_key = np.zeros(MAX_CONTACTS, dtype=np.int64)
     n_base = ex.shape[0]
     ox = np.zeros(na)
@@ -249,10 +245,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     h = 0.5 * dt / mass
     hdt = 0.5 * dt
     hi_ = 0.5 * dt / inertia
-    gxdt2 = 0.5 * gx * dt
-    gydt2 = 0.5 * gy * dt
-    w_x = -(mass * gx)          # weight coefficients: U = w_x (x - x0) + w_y (y - y0)
-    w_y = -(mass * gy)
+    gxdt2, gydt2, w_x, w_y = gravity_terms(mass, gx, gy, dt)   # U = w_x Δx + w_y Δy
     no_tension = dashpot_mode == DASHPOT_NO_TENSION
     lever_max = 0.0
     for a in range(na):
@@ -350,10 +343,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         t += dt
         steps += 1
         # ---- pointer update
-        while i + 1 < n and x >= cx[i + 1]:
-            i += 1
-        while i > 0 and x < cx[i]:
-            i -= 1
+        i = move_pointer(x, i, cx)
         if x < cx[0] or x > cx[n - 1]:
             status = OFF_SUBSTRATE
         # ---- forces at the new position, implicit dashpot
@@ -464,21 +454,15 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             # contact is a crest balance); a clump's resting state is judged by the local-minimum
             # test instead
             if speed < rest_speed and (nc >= 2 or (local_min_test and nc > 0)):
-                u_left = w_y * (crest_left[i] - y0)      # (g_x = 0; see dem_disc)
-                u_right = w_y * (crest_right[i] - y0)
-                trapped = e_m < u_left and e_m < u_right
+                trapped = below_crests(e_m, w_y, crest_left, crest_right, i, y0)
                 if trapped and local_min_test:
                     trapped = _at_local_min(x, th, rotate, probe_x, probe_th, i, lo, hi, cx,
                                             creach, cbound, cstart, ex, ey, er, bx, by, brad)
-                if trapped:
-                    if slow_since < 0.0:
-                        slow_since = t
-                    elif t - slow_since >= rest_time:
-                        status = REST
-                else:
-                    slow_since = -1.0
             else:
-                slow_since = -1.0
+                trapped = False
+            slow_since, at_rest = rest_clock(trapped, t, slow_since, rest_time)
+            if at_rest:
+                status = REST
         if status != RUNNING:
             next_out = t
 

@@ -53,8 +53,10 @@ import numpy as np
 
 from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
 from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
-from .common import (N_COLL, N_IMPACT, N_SAMPLE, capacity, close_collision, closing_kick, grow,
-                     growth_limit, open_collision, potential, record_impact, write_sample)
+from .common import (N_COLL, N_IMPACT, N_SAMPLE, below_crests, capacity, close_collision,
+                     closing_kick, contact_buffers, gravity_terms, grow, growth_limit,
+                     move_pointer, open_collision, potential, record_impact, rest_clock,
+                     write_sample)
 
 MAX_CONTACTS = 8
 
@@ -130,19 +132,11 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     impacts = np.zeros((min(max_impacts, _GROW_ROWS), N_IMPACT))
     touched = np.zeros(n, dtype=np.bool_)
     idx = np.zeros(MAX_CONTACTS, dtype=np.int64)
-    nx = np.zeros(MAX_CONTACTS)
-    ny = np.zeros(MAX_CONTACTS)
-    ovl = np.zeros(MAX_CONTACTS)
-    fe = np.zeros(MAX_CONTACTS)
-    cc = np.zeros(MAX_CONTACTS)
+    nx, ny, ovl, fe, cc, on = contact_buffers(MAX_CONTACTS)
     es = np.zeros(MAX_CONTACTS)
-    on = np.ones(MAX_CONTACTS, dtype=np.bool_)
     prev_idx = np.zeros(MAX_CONTACTS + 1, dtype=np.int64)
     h = 0.5 * dt / mass
-    gxdt2 = 0.5 * gx * dt
-    gydt2 = 0.5 * gy * dt
-    w_x = -(mass * gx)          # weight coefficients: U = w_x (x - x0) + w_y (y - y0)
-    w_y = -(mass * gy)
+    gxdt2, gydt2, w_x, w_y = gravity_terms(mass, gx, gy, dt)   # U = w_x Δx + w_y Δy
     no_tension = dashpot_mode == DASHPOT_NO_TENSION
     r_max = 0.0
     for j in range(n):
@@ -268,10 +262,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
             t += dt
             steps += 1
             # ---- pointer update
-            while i + 1 < n and x >= base_x[i + 1]:
-                i += 1
-            while i > 0 and x < base_x[i]:
-                i -= 1
+            i = move_pointer(x, i, base_x)
             if x < base_x[0] or x > base_x[n - 1]:
                 status = OFF_SUBSTRATE
             # ---- forces at the new position, implicit dashpot
@@ -390,20 +381,11 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
             elif status == RUNNING:
                 # at rest in a trough the body leans on two discs; on a single frictionless
                 # contact it can only balance on a crest (an unstable equilibrium): not rest
-                if v2 < rest_speed2 and math.sqrt(v2) < rest_speed and nc >= 2:
-                    # crest energies from their heights (exact for g_x = 0; a slope must add
-                    # the crests' x term, SPEC §9.1)
-                    u_left = w_y * (crest_left[i] - y0)
-                    u_right = w_y * (crest_right[i] - y0)
-                    if e_m < u_left and e_m < u_right:
-                        if slow_since < 0.0:
-                            slow_since = t
-                        elif t - slow_since >= rest_time:
-                            status = REST
-                    else:
-                        slow_since = -1.0
-                else:
-                    slow_since = -1.0
+                slow = v2 < rest_speed2 and math.sqrt(v2) < rest_speed and nc >= 2
+                trapped = slow and below_crests(e_m, w_y, crest_left, crest_right, i, y0)
+                slow_since, at_rest = rest_clock(trapped, t, slow_since, rest_time)
+                if at_rest:
+                    status = REST
             if status != RUNNING:
                 out_thr = -math.inf       # always keep the final state
 
