@@ -3,7 +3,8 @@ as the shear modulus G grows (SPEC §3, §7; issue 3). See docs/stiffness_conver
 
 For each case (v0, β) of the validation scene, each ``damping_mass`` convention and each G, one
 DEM run (``dt: auto``, which scales as G^{-2/5}) is compared with the ``event`` run whose
-per-disc restitution is the e the same DEM law really produces (``bumpsim.solvers.setup.restitution``):
+per-disc restitution is the e the same DEM law really produces
+(``bumpsim.solvers.setup.restitution``):
 
 * ``S_stop`` and ``rest_trough`` (full runs to rest);
 * ``S_turn``: the first turning point (first zero of v_x; the event solver's exact

@@ -37,6 +37,6 @@ def test_bitwise_equal_to_golden(name, stored):
     for key, ref in want.items():
         new = got[key]
         assert new.dtype == ref.dtype and new.shape == ref.shape, key
-        assert new.tobytes() == ref.tobytes(), (
-            f"{key}: differs from golden (max |diff| "
-            f"{np.max(np.abs(new.astype(float) - ref.astype(float))) if new.dtype.kind == 'f' else '-'})")
+        diff = (np.max(np.abs(new.astype(float) - ref.astype(float)))
+                if new.dtype.kind == "f" and new.size else "-")
+        assert new.tobytes() == ref.tobytes(), f"{key}: differs from golden (max |diff| {diff})"

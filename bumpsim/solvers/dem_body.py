@@ -12,8 +12,8 @@ lever ``L = r_a × n`` (``r_a`` = a's centre relative to the centre of mass), Ja
 ``J = (n_x, n_y, L)``: overlap rate ``δ̇ = −J·u``, generalised force of a normal force f:
 ``f Jᵀ`` (the torque about the centre of mass is ``f L``).
 
-Integrator: exactly the scheme of :mod:`bumpsim.solvers.dem_disc`, extended by the rotational degree of
-freedom (planar rotation has no gyroscopic term, so θ is just one more coordinate):
+Integrator: exactly the scheme of :mod:`bumpsim.solvers.dem_disc`, extended by the rotational
+degree of freedom (planar rotation has no gyroscopic term, so θ is just one more coordinate):
 
     u_{n+½} = u_n + Δt/2 M⁻¹ Q_n − g Δt/2 ŷ;  (x, y, θ)_{n+1} = (x, y, θ)_n + Δt u_{n+½}
     (M + Δt/2 C) u_{n+1} = M (u_{n+½} − g Δt/2 ŷ) + Δt/2 Σ F_e,k J_kᵀ,   C = Σ c_k J_kᵀ J_k
@@ -24,13 +24,14 @@ translation and rotation through the levers. ``no_tension`` switches contacts of
 the solve as the disc kernel does. Dissipation is accumulated with the trapezoidal rule
 ``E_β += Δt/2 (P_n + P_{n+1})``, ``P = Σ c_k δ̇_k²``, consistent with the scheme to second order,
 so ``E_k + E_s + U + E_β`` with ``E_k = ½ m v² + ½ I ω²`` closes to O(Δt²). With ``rotate =
-False`` (rotation restricted) the ω row is dropped: the solve the disc kernel's 2×2 one (:func:`bumpsim.solvers.common.closing_kick`), θ stays,
-and no torque is evaluated (a clump A body then reproduces the disc kernel step for step).
+False`` (rotation restricted) the ω row is dropped: the solve is the disc kernel's 2×2 one
+(:func:`bumpsim.solvers.common.closing_kick`), θ stays, and no torque is evaluated (a clump A
+body then reproduces the disc kernel step for step).
 
 Contact search: the base clumps are sorted by x; a pointer ``i`` with ``x_i <= x < x_{i+1}``
 moves incrementally and only the clumps ``lo[i]..hi[i]`` whose bounding circle can reach the
-body's bounding circle (:func:`bumpsim.solvers.profile.reach_ranges`) are looked at, so a step costs the
-same for any number of base clumps. A candidate clump is culled unless the two bounding circles
+body's bounding circle (:func:`bumpsim.solvers.profile.reach_ranges`) are looked at, so a
+step costs the same for any number of base clumps. A candidate clump is culled unless the two bounding circles
 overlap; then each body disc is culled against the base clump's bounding circle, and only the
 surviving body discs are tested against that clump's discs.
 """
@@ -205,7 +206,8 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         radius; ``cbound`` = clump bounding radius; ``cstart`` (N+1) = first disc of each clump
         in the flat base-disc arrays ``ex, ey, er`` (absolute centres, radii);
     stiff : (n_body_discs, n_base_discs) Hertz K or linear k_n of each pair; ``damp`` = 2 β √m_c
-        per base clump; ``lo``/``hi`` from :func:`bumpsim.solvers.profile.reach_ranges` with ``creach``;
+        per base clump; ``lo``/``hi`` from :func:`bumpsim.solvers.profile.reach_ranges` with
+        ``creach``;
     crest_left/right : per interval, the centre-of-mass heights of the crests either side
         (rest test of a disc on discs, as the disc kernel; ``inf`` to switch it off);
     bx, by, brad : body disc offsets from the centre of mass at θ = 0, and radii;

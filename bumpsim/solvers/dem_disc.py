@@ -1,8 +1,8 @@
 """DEM kernel, the fast path: a frictionless disc on a row of fixed discs (paper §2.2, SPEC §2).
 
-Arrays in, arrays out; no scene objects, no I/O. The whole njit call graph lives here and in
-:mod:`bumpsim.contact` (whose stateless laws are inlined) and :mod:`bumpsim.solvers.common`; the package keys numba's cache on
-the hash of all kernel sources (see ``bumpsim/__init__.py``).
+Arrays in, arrays out; no scene objects, no I/O. The whole njit call graph lives here, in
+:mod:`bumpsim.contact` (whose stateless laws are inlined) and in :mod:`bumpsim.solvers.common`;
+the package keys numba's cache on the hash of all kernel sources (see ``bumpsim/__init__.py``).
 
 Integrator: velocity Verlet (PFC's scheme) with the dashpot made implicit in the closing half
 kick. The dashpot force is linear in velocity, ``F_d = -C v`` with ``C = Σ_j c_j n_j n_jᵀ``, so the
@@ -40,8 +40,8 @@ slower than ``rest_speed`` for ``rest_time`` and has less mechanical energy than
 neighbouring crests (on a single frictionless contact it can only balance on a crest, an unstable
 equilibrium); ``unstable`` when an overlap exceeds ``max_overlap``, when the ledger
 ``E_k + E_s + U + E_β`` grows by more than ``ENERGY_GROWTH_TOL`` of the exchangeable energy
-(:func:`bumpsim.solvers.common.growth_limit`, the one guard of both DEM kernels), or when a step ends
-non-finite (that step is undone, so no NaN is reported); ``off_substrate`` beyond the first or
+(:func:`bumpsim.solvers.common.growth_limit`, the one guard of both DEM kernels), or when a
+step ends non-finite (that step is undone, so no NaN is reported); ``off_substrate`` beyond the first or
 last base centre; ``t_max``.
 """
 from __future__ import annotations
@@ -111,13 +111,14 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     k_n; ``damp`` = 2 β √m_c per disc; ``max_overlap`` the overlap per disc beyond which the run
     is declared ``unstable`` (half the smaller radius: the contact model has lost its meaning);
     ``lo``/``hi`` from :func:`bumpsim.solvers.profile.reach_ranges` (any wider ranges give the
-    same result, slower); crest heights from :func:`bumpsim.solvers.profile.crest_heights`; ``law``/``stiff_mode``/``dashpot_mode`` codes of
-    :mod:`bumpsim.contact`. ``gx, gy`` = gravity (m/s²) in the line frame (today ``(0, −g)``;
+    same result, slower); crest heights from :func:`bumpsim.solvers.profile.crest_heights`;
+    ``law``/``stiff_mode``/``dashpot_mode`` codes of :mod:`bumpsim.contact`. ``gx, gy`` = gravity (m/s²) in the line frame (today ``(0, −g)``;
     SPEC §9.1), the potential energy is ``U = −m (g_x (x − x0) + g_y (y − y0))``, bitwise
     ``m g (y − y0)`` at ``g_x = 0`` (:mod:`bumpsim.solvers.common`); ``y_floor`` a lower bound of
     the centre's height for the energy-growth guard (:func:`~bumpsim.solvers.common.growth_limit`,
     :func:`~bumpsim.solvers.profile.profile_floor`). A sample is taken every ``output_every`` s
-    (``<= dt``: every step) and at the end; ``rest_speed = 0`` disables the rest test (the run goes to ``t_max``).
+    (``<= dt``: every step) and at the end; ``rest_speed = 0`` disables the rest test (the run
+    goes to ``t_max``).
 
     Returns
     -------

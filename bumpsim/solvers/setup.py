@@ -51,8 +51,9 @@ def contact_period(scene) -> float:
 
     The fastest possible normal approach is ``v_max = √(v0² + 2 g y0)`` (all potential energy
     above the base line turned into speed). For Hertz the tangent stiffness at the overlap of a
-    head-on impact at ``v_max`` is ``k = 1.5 K δ_max^{1/2}`` with ``δ_max = (5 m v_max²/(4K))^{2/5}``;
-    for linear, ``k = k_n``. Two contacts can act at once (a trough), so ``T = 2π √(m/(2 k_max))``.
+    head-on impact at ``v_max`` is ``k = 1.5 K δ_max^{1/2}`` with
+    ``δ_max = (5 m v_max²/(4K))^{2/5}``; for linear, ``k = k_n``. Two contacts can act at once (a
+    trough), so ``T = 2π √(m/(2 k_max))``.
     """
     m = scene.body_mass
     k = stiffness(scene)

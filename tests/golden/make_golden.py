@@ -52,7 +52,8 @@ SCENES = {
         surface={"kind": "mixed", "radius_mean": 0.04, "radius_sd": 0.01, "gap_mean": 0.02,
                  "gap_sd": 0.0065, "radius_min": 0.005, "gap_reading": "absolute",
                  "count": 120, "seed": 7, "sample": 3},
-        contact={"damping": 0.9}, start={"disc": 21, "disc_policy": "next_on_envelope"}, solver={"t_max": 4.0}),
+        contact={"damping": 0.9}, start={"disc": 21, "disc_policy": "next_on_envelope"},
+        solver={"t_max": 4.0}),
     # clumps (§4.8): restricted C1B2 (trough start, settling) and free B1B2
     "clump_C1B2_restricted": _scene(
         body={"shape": "clump", "clump": "C", "rotation": "restricted"},
