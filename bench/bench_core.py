@@ -61,9 +61,11 @@ def baseline_kernel():
 
 def legacy_args(args):
     """The first kernel's arguments from today's: ``(..., mass, g_x, g_y, y_floor, x0, ...)``
-    becomes ``(..., mass, g, x0, ...)`` (g_x = 0; the floor was computed inside)."""
+    becomes ``(..., mass, g, x0, ...)`` (g_x = 0; the floor was computed inside), and the crest
+    points ``(n, 2)`` their heights (column y; level line)."""
     assert args[13] == 0.0
-    return args[:13] + (-args[14],) + args[16:]
+    crests = (np.ascontiguousarray(args[7][:, 1]), np.ascontiguousarray(args[8][:, 1]))
+    return args[:7] + crests + args[9:13] + (-args[14],) + args[16:]
 
 
 class _Legacy:

@@ -23,13 +23,14 @@ VARIABLES = {
     "t": ("s", "simulation time"),
     "x": ("m", "x of the moving body's centre of mass"),
     "y": ("m", "y of the moving body's centre of mass"),
-    "vx": ("m s-1", "horizontal velocity v_x"),
-    "vy": ("m s-1", "vertical velocity v_y"),
+    "vx": ("m s-1", "velocity v_x along the line of base centres (horizontal when level)"),
+    "vy": ("m s-1", "velocity v_y normal to the line of base centres"),
     "omega": ("rad s-1", "angular velocity (anticlockwise positive)"),
     "theta": ("rad", "rotation angle (anticlockwise positive)"),
     "E_k": ("J", "kinetic energy (translational + rotational)"),
     "E_s": ("J", "elastic strain energy stored at the contacts"),
-    "U": ("J", "gravity potential relative to the start elevation"),
+    "U": ("J", "gravity potential relative to the start, m g ((y - y0) cos(slope) - "
+               "(x - x0) sin(slope)) (SPEC 9.1)"),
     "E_beta": ("J", "cumulative energy dissipated by the dashpots (or at rigid impacts)"),
     "E_t": ("J", "total energy E_k + E_s + U + E_beta (eq. 41)"),
     "S": ("m", "horizontal displacement from the start, x - x_start"),
@@ -81,7 +82,10 @@ def _var(dim, values, name, dtype=np.float64):
 
 def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
     """Build the result Dataset (SPEC §8.2) of one run."""
+    from .solvers.setup import gravity_vector
+
     s = traj.samples
+    gx, gy = gravity_vector(scene)
     data = {}
     for name in ("x", "y", "vx", "vy", "omega", "theta", "E_k", "E_s", "U", "E_beta",
                  "contact_force_x", "contact_force_y"):
@@ -145,13 +149,44 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
         "x_start": scene.x0,
         "y_start": scene.y0,
         "gravity": scene.gravity,
+        "slope": scene.slope,
+        "gravity_x": gx,
+        "gravity_y": gy,
         "scene": scene.to_yaml(),
         "notes": "; ".join(scene.notes),
     }
     attrs.update(versions())
     attrs.update(traj.extra_attrs)
+    attrs.update(regime_attrs(scene, traj, x_start))
     ds.attrs.update(attrs)
     return ds
+
+
+def regime_attrs(scene: Scene, traj: Trajectory, x_start: float) -> dict:
+    """The run's regime of motion and its mean velocity (:func:`bumpsim.regimes.classify`,
+    SPEC §9.1), as Dataset attributes: ``regime``, ``regime_reason``, ``v_bar`` (m/s) with
+    ``v_bar_error``, the span it was measured on (``v_bar_t_start``, ``v_bar_t_end``,
+    ``v_bar_pitches``), ``v_bar_drift``, ``v_bar_scatter`` and ``mu_eff`` = tan θ of a steady
+    run (NaN otherwise). A solver that knows v̄ better (``v_bar_fixed_point`` of the event
+    solver's pitch map) supplies it in its ``extra_attrs``; it then replaces the window mean."""
+    from .regimes import classify
+
+    s = traj.samples
+    th = scene.slope
+    downhill = 1.0 if th > 0 else -1.0 if th < 0 else (-1.0 if scene.vx0 < 0 else 1.0)
+    speed = np.hypot(s["vx"], s["vy"])
+    x_end = float(s["x"][-1])
+    left = traj.status == "off_substrate" and downhill * (x_end - x_start) > 0
+    r = classify(traj.collisions["collision_t"], traj.collisions["collision_x"], traj.status,
+                 downhill, float(speed[0]), float(speed[-1]), left)
+    fixed = traj.extra_attrs.get("v_bar_fixed_point")
+    if fixed is not None and np.isfinite(fixed):
+        r["v_bar_window"] = r["v_bar"]
+        r["v_bar"] = float(fixed)
+        r["regime"] = "steady"
+        r["regime_reason"] = "fixed point of the pitch map (event solver)"
+    r["mu_eff"] = float(np.tan(np.radians(th))) if r["regime"] == "steady" else float("nan")
+    return r
 
 
 @contextlib.contextmanager

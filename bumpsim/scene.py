@@ -117,6 +117,10 @@ def parse_override(text: str) -> tuple[str, object]:
     return key.strip(), value
 
 
+#: solvers that take ``surface.slope`` (SPEC §9.1); the others refuse a slope != 0
+SLOPE_METHODS = ("dem",)
+
+
 # ---------------------------------------------------------------------------- the scene
 @dataclass
 class Scene:
@@ -164,6 +168,12 @@ class Scene:
     @property
     def gravity(self) -> float:
         return float(self.config["gravity"])
+
+    @property
+    def slope(self) -> float:
+        """Inclination θ of the line of base centres (degrees, ``surface.slope``; SPEC §9.1):
+        gravity is ``g (sin θ, −cos θ)`` in the line frame (``solvers.setup.gravity_vector``)."""
+        return float(self.config["surface"]["slope"])
 
     @property
     def contact(self) -> dict:
@@ -355,6 +365,10 @@ def _make_scene(config: dict, base_x, radii, start_index: int, x0: float, y0: fl
     """The :class:`Scene` of resolved arrays (masses per unit thickness), with a note when a
     fixed DEM time step exceeds the stable estimate."""
     body, surf = config["body"], config["surface"]
+    method = config["solver"]["method"]
+    if surf["slope"] != 0 and method not in SLOPE_METHODS:
+        raise SceneError(f"surface.slope = {surf['slope']!r}: solver.method {method!r} does not "
+                         f"support slopes yet (use {' or '.join(SLOPE_METHODS)})")
     r = float(body["radius"])
     scene = Scene(
         config=config,

@@ -25,6 +25,7 @@ properties:
     default: {}
     properties:
       kind: {enum: [uniform, mixed, explicit], default: uniform}
+      slope: {type: number, exclusiveMinimum: -90, exclusiveMaximum: 90, default: 0, description: "inclination θ of the line of base centres (degrees, SPEC §9.1): gravity g (sin θ, −cos θ) in the line frame; positive drives the body towards +x"}
       density: {type: number, exclusiveMinimum: 0, default: 2000.0, description: "base disc density (kg/m^3): nominal mass for damping_mass reduced"}
       count: {type: integer, minimum: 2, default: 200, description: "number of base discs (uniform, mixed)"}
       # uniform

@@ -8,8 +8,8 @@ floating-point operations in the same order as the inline code they replaced, so
 bitwise unchanged (``tests/test_golden.py``). The package keys numba's cache on a hash of every
 kernel source (``bumpsim/__init__.py``), so editing this module recompiles both kernels.
 
-Gravity is a vector ``(g_x, g_y)`` in the frame of the line of base centres (today
-``(0, −g)``; SPEC §9.1 slopes give ``g (sin θ, −cos θ)``). The kernels take the *weight
+Gravity is a vector ``(g_x, g_y)`` in the frame of the line of base centres,
+``g (sin θ, −cos θ)`` on a slope θ (SPEC §9.1; ``(0, −g)`` on the level line). The kernels take the *weight
 coefficients* ``w_x = −m g_x``, ``w_y = −m g_y`` and write the potential energy as
 ``U = w_x (x − x0) + w_y (y − y0) = −m (g_x (x − x0) + g_y (y − y0))``: at ``g_x = 0`` this
 is bitwise ``m g (y − y0)`` (``w_y = m g`` exactly; the x term is a signed zero that adds
@@ -39,7 +39,7 @@ def growth_limit(e_0, w_y, y0, y_floor):
     (:func:`bumpsim.solvers.profile.profile_floor` for a disc; the base line for a clump).
     A ledger ``E_t − e_0`` above it is no integration error any more (docs/performance.md).
     With a slope (``g_x ≠ 0``, SPEC §9.1) the exchangeable energy also grows with the distance
-    travelled down the slope: the slope change has to extend this scale."""
+    travelled along the line: :func:`grown` adds that part."""
     return ENERGY_GROWTH_TOL * (e_0 + w_y * max(y0 - y_floor, 0.0))
 
 
@@ -155,11 +155,22 @@ def move_pointer(x, i, base_x):
 
 
 @numba.njit(**_JIT)
-def below_crests(e_m, w_y, crest_left, crest_right, i, y0):
-    """Is the mechanical energy ``e_m`` below both neighbouring crests' potential energy (the
-    body cannot leave its trough)? Crest energies from their heights: exact for ``g_x = 0``; a
-    slope (SPEC §9.1) must add the crests' x term."""
-    return e_m < w_y * (crest_left[i] - y0) and e_m < w_y * (crest_right[i] - y0)
+def below_crests(e_m, w_x, w_y, crest_left, crest_right, i, x0, y0):
+    """Is the mechanical energy ``e_m`` below the potential energy of both neighbouring crests
+    (the body cannot leave its trough)? ``crest_left/right[i]`` = the crests' ``(x, y)``
+    (:func:`bumpsim.solvers.profile.crest_points`), their energy :func:`potential` — on the
+    level line bitwise the ``w_y (y_crest − y0)`` of the heights alone (module doc)."""
+    return (e_m < potential(w_x, w_y, crest_left[i, 0], crest_left[i, 1], x0, y0)
+            and e_m < potential(w_x, w_y, crest_right[i, 0], crest_right[i, 1], x0, y0))
+
+
+@numba.njit(**_JIT)
+def grown(e_m, e_beta, e_0, e_limit, slope_tol, x, x0):
+    """Has the ledger ``E_t − e_0`` grown beyond the guard's threshold? On a slope the energy
+    the body can exchange grows with the distance travelled along the line, so the threshold
+    :func:`growth_limit` gains ``slope_tol |x − x0|`` (``slope_tol = ENERGY_GROWTH_TOL |w_x|``,
+    exactly 0 on the level line: the threshold is then bitwise unchanged)."""
+    return (e_m + e_beta - e_0) > e_limit + slope_tol * abs(x - x0)
 
 
 @numba.njit(**_JIT)

@@ -44,8 +44,8 @@ import numpy as np
 
 from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
 from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
-from .common import (N_COLL, N_IMPACT, N_SAMPLE, below_crests, close_collision, closing_kick,
-                     contact_buffers, gravity_terms, growth_limit, move_pointer, open_collision,
+from .common import (ENERGY_GROWTH_TOL, N_COLL, N_IMPACT, N_SAMPLE, below_crests,
+                     close_collision, closing_kick, contact_buffers, gravity_terms, growth_limit, grown, move_pointer, open_collision,
                      potential, record_impact, rest_clock, write_sample)
 
 MAX_CONTACTS = 64
@@ -132,10 +132,13 @@ def _height(x, th, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er, bx, by, br
 
 
 @numba.njit(cache=True)
-def _at_local_min(x, th, rotate, probe_x, probe_th, i, lo, hi, cx, creach, cbound, cstart,
-                  ex, ey, er, bx, by, brad):
-    """Is (x, th) a local minimum of the rigid contact height (probes ±probe_x, ±probe_th and
-    the diagonals)? A slow body there is trapped in a potential well."""
+def _at_local_min(x, th, rotate, probe_x, probe_th, tilt, i, lo, hi, cx, creach, cbound,
+                  cstart, ex, ey, er, bx, by, brad):
+    """Is (x, th) a local minimum of the potential of the rigidly resting body (probes
+    ±probe_x, ±probe_th and the diagonals)? A slow body there is trapped in a potential well.
+    The potential over ``w_y`` is the rigid contact height plus ``tilt · x``, ``tilt = w_x/w_y
+    = −tan θ`` on a slope (SPEC §9.1); on the level line ``tilt · Δx`` is a signed zero and the
+    comparison is the contact height's alone."""
     h0 = _height(x, th, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er, bx, by, brad)
     for sx in (-1.0, 0.0, 1.0):
         for sth in (-1.0, 0.0, 1.0):
@@ -145,7 +148,7 @@ def _at_local_min(x, th, rotate, probe_x, probe_th, i, lo, hi, cx, creach, cboun
                 continue
             hh = _height(x + sx * probe_x, th + sth * probe_th, i, lo, hi, cx, creach, cbound,
                          cstart, ex, ey, er, bx, by, brad)
-            if hh < h0:
+            if hh + tilt * (sx * probe_x) < h0:
                 return False
     return True
 
@@ -208,13 +211,14 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     stiff : (n_body_discs, n_base_discs) Hertz K or linear k_n of each pair; ``damp`` = 2 β √m_c
         per base clump; ``lo``/``hi`` from :func:`bumpsim.solvers.profile.reach_ranges` with
         ``creach``;
-    crest_left/right : per interval, the centre-of-mass heights of the crests either side
-        (rest test of a disc on discs, as the disc kernel; ``inf`` to switch it off);
+    crest_left/right : ``(n, 2)``, per interval the ``(x, y)`` of the nearest crests either side
+        (:func:`bumpsim.solvers.profile.crest_points`; rest test of a disc on discs, as the disc
+        kernel; ``y = inf`` switches it off);
     bx, by, brad : body disc offsets from the centre of mass at θ = 0, and radii;
     rotate : False = rotation restricted (ω ≡ 0, θ = th0);
-    gx, gy : gravity (m/s²) in the line frame (today ``(0, −g)``; SPEC §9.1); the potential
-        energy is ``U = −m (g_x (x − x0) + g_y (y − y0))``, bitwise ``m g (y − y0)`` at
-        ``g_x = 0`` (:mod:`bumpsim.solvers.common`);
+    gx, gy : gravity (m/s²) in the line frame, ``g (sin θ, −cos θ)`` on a slope θ (SPEC §9.1);
+        the potential energy is ``U = −m (g_x (x − x0) + g_y (y − y0))``, bitwise
+        ``m g (y − y0)`` at ``g_x = 0`` (:mod:`bumpsim.solvers.common`);
     y_floor : lower bound of the centre of mass's height, for the energy-growth guard
         (:func:`bumpsim.solvers.common.growth_limit`, shared with the disc kernel);
     touched0 : base clumps (0-based) that count as already touched at the start;
@@ -298,6 +302,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     e_beta = 0.0
     e_0 = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w + e_s   # ledger, U = 0
     e_limit = growth_limit(e_0, w_y, y0, y_floor)
+    slope_tol = ENERGY_GROWTH_TOL * abs(w_x)   # the guard grows along a slope (0 when level)
     t = 0.0
     steps = 0
     n_s = 0
@@ -448,7 +453,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         e_m = e_k + e_s + potential(w_x, w_y, x, y, x0, y0)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(vx)
                 and math.isfinite(vy) and math.isfinite(w)) or bad \
-                or (e_m + e_beta - e_0) > e_limit:
+                or grown(e_m, e_beta, e_0, e_limit, slope_tol, x, x0):
             status = UNSTABLE
         elif status == RUNNING:
             speed = math.sqrt(vx * vx + vy * vy + (w * lever_max) ** 2)
@@ -456,10 +461,11 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             # contact is a crest balance); a clump's resting state is judged by the local-minimum
             # test instead
             if speed < rest_speed and (nc >= 2 or (local_min_test and nc > 0)):
-                trapped = below_crests(e_m, w_y, crest_left, crest_right, i, y0)
+                trapped = below_crests(e_m, w_x, w_y, crest_left, crest_right, i, x0, y0)
                 if trapped and local_min_test:
-                    trapped = _at_local_min(x, th, rotate, probe_x, probe_th, i, lo, hi, cx,
-                                            creach, cbound, cstart, ex, ey, er, bx, by, brad)
+                    trapped = _at_local_min(x, th, rotate, probe_x, probe_th, w_x / w_y, i, lo,
+                                            hi, cx, creach, cbound, cstart, ex, ey, er, bx, by,
+                                            brad)
             else:
                 trapped = False
             slow_since, at_rest = rest_clock(trapped, t, slow_since, rest_time)

@@ -36,12 +36,14 @@ same order); the changes are:
   gives inf/NaN, which the health check turns into ``status = unstable``).
 
 End of a run (docs/performance.md §4): ``rest`` when the body leans on at least two discs, is
-slower than ``rest_speed`` for ``rest_time`` and has less mechanical energy than both
-neighbouring crests (on a single frictionless contact it can only balance on a crest, an unstable
-equilibrium); ``unstable`` when an overlap exceeds ``max_overlap``, when the ledger
+slower than ``rest_speed`` for ``rest_time`` and has less mechanical energy than the potential at
+both neighbouring crests of the (tilted, SPEC §9.1) potential (on a single frictionless contact
+it can only balance on a crest, an unstable equilibrium); ``unstable`` when an overlap exceeds
+``max_overlap``, when the ledger
 ``E_k + E_s + U + E_β`` grows by more than ``ENERGY_GROWTH_TOL`` of the exchangeable energy
-(:func:`bumpsim.solvers.common.growth_limit`, the one guard of both DEM kernels), or when a
-step ends non-finite (that step is undone, so no NaN is reported); ``off_substrate`` beyond the first or
+(:func:`bumpsim.solvers.common.growth_limit` and, on a slope, the distance travelled:
+:func:`~bumpsim.solvers.common.grown`; the one guard of both DEM kernels), or when a step ends
+non-finite (that step is undone, so no NaN is reported); ``off_substrate`` beyond the first or
 last base centre; ``t_max``.
 """
 from __future__ import annotations
@@ -53,9 +55,9 @@ import numpy as np
 
 from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
 from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
-from .common import (N_COLL, N_IMPACT, N_SAMPLE, below_crests, capacity, close_collision,
-                     closing_kick, contact_buffers, gravity_terms, grow, growth_limit,
-                     move_pointer, open_collision, potential, record_impact, rest_clock,
+from .common import (ENERGY_GROWTH_TOL, N_COLL, N_IMPACT, N_SAMPLE, below_crests, capacity,
+                     close_collision, closing_kick, contact_buffers, gravity_terms, grow,
+                     growth_limit, grown, move_pointer, open_collision, potential, record_impact, rest_clock,
                      write_sample)
 
 MAX_CONTACTS = 8
@@ -111,9 +113,11 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     k_n; ``damp`` = 2 β √m_c per disc; ``max_overlap`` the overlap per disc beyond which the run
     is declared ``unstable`` (half the smaller radius: the contact model has lost its meaning);
     ``lo``/``hi`` from :func:`bumpsim.solvers.profile.reach_ranges` (any wider ranges give the
-    same result, slower); crest heights from :func:`bumpsim.solvers.profile.crest_heights`;
-    ``law``/``stiff_mode``/``dashpot_mode`` codes of :mod:`bumpsim.contact`. ``gx, gy`` = gravity (m/s²) in the line frame (today ``(0, −g)``;
-    SPEC §9.1), the potential energy is ``U = −m (g_x (x − x0) + g_y (y − y0))``, bitwise
+    same result, slower); ``crest_left``/``crest_right`` ``(n, 2)``: the ``(x, y)`` of the
+    nearest crests either side of each interval (:func:`bumpsim.solvers.profile.crest_points`);
+    ``law``/``stiff_mode``/``dashpot_mode`` codes of :mod:`bumpsim.contact`. ``gx, gy`` =
+    gravity (m/s²) in the line frame, ``g (sin θ, −cos θ)`` on a slope θ (SPEC §9.1); the
+    potential energy is ``U = −m (g_x (x − x0) + g_y (y − y0))``, bitwise
     ``m g (y − y0)`` at ``g_x = 0`` (:mod:`bumpsim.solvers.common`); ``y_floor`` a lower bound of
     the centre's height for the energy-growth guard (:func:`~bumpsim.solvers.common.growth_limit`,
     :func:`~bumpsim.solvers.profile.profile_floor`). A sample is taken every ``output_every`` s
@@ -188,6 +192,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     e_beta = 0.0
     e_0 = 0.5 * mass * (vx * vx + vy * vy) + e_s     # the ledger at the start (U = 0)
     e_limit = growth_limit(e_0, w_y, y0, y_floor)
+    slope_tol = ENERGY_GROWTH_TOL * abs(w_x)   # the guard grows along a slope (0 when level)
     t = 0.0
     steps = 0
     n_s = 0
@@ -377,13 +382,13 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
             v2 = vx * vx + vy * vy
             e_k = 0.5 * mass * v2
             e_m = e_k + e_s + potential(w_x, w_y, x, y, x0, y0)
-            if bad or (e_m + e_beta - e_0) > e_limit:
+            if bad or grown(e_m, e_beta, e_0, e_limit, slope_tol, x, x0):
                 status = UNSTABLE
             elif status == RUNNING:
                 # at rest in a trough the body leans on two discs; on a single frictionless
                 # contact it can only balance on a crest (an unstable equilibrium): not rest
                 slow = v2 < rest_speed2 and math.sqrt(v2) < rest_speed and nc >= 2
-                trapped = slow and below_crests(e_m, w_y, crest_left, crest_right, i, y0)
+                trapped = slow and below_crests(e_m, w_x, w_y, crest_left, crest_right, i, x0, y0)
                 slow_since, at_rest = rest_clock(trapped, t, slow_since, rest_time)
                 if at_rest:
                     status = REST

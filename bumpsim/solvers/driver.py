@@ -20,7 +20,7 @@ from ..trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS, STATUS
 from . import setup
 from .dem_body import run_clump
 from .dem_disc import run_disc
-from .profile import crest_heights, profile_floor, reach_ranges
+from .profile import crest_points, profile_floor, reach_ranges
 
 #: impacts recorded per run at most (further ones are counted in ``steps`` but not listed)
 MAX_IMPACTS = 100_000
@@ -68,12 +68,19 @@ def _trajectory(scene, out, wall, dt, dt_stable, max_impacts, extra=None) -> Tra
         extra_attrs=attrs)
 
 
+def _no_crests(n: int) -> np.ndarray:
+    """Crest points at infinite height: the crest-energy part of the rest test switched off."""
+    out = np.zeros((n, 2))
+    out[:, 1] = np.inf
+    return out
+
+
 # ------------------------------------------------------------------------------ disc kernel
 def disc_arrays(scene) -> dict:
     """The per-disc arrays :func:`~bumpsim.solvers.dem_disc.run_disc` needs, derived once."""
     reach = scene.body_radius + scene.base_r
     lo, hi = reach_ranges(scene.base_x, reach)
-    crest_l, crest_r = crest_heights(scene.base_x, reach, scene.on_envelope)
+    crest_l, crest_r = crest_points(scene.base_x, reach, *setup.gravity_vector(scene))
     return dict(base_x=scene.base_x, reach=reach, stiffness=setup.stiffness(scene),
                 damp=setup.damping_factor(scene),
                 max_overlap=0.5 * np.minimum(scene.body_radius, scene.base_r),
@@ -154,13 +161,13 @@ def clump_arrays(scene) -> dict:
         # a disc on discs: the disc kernel's rest test (energy below the crests on both sides)
         # and its energy floor
         reach = body.r[0] + scene.base_r
-        crest_l, crest_r = crest_heights(scene.base_x, reach, scene.on_envelope)
+        crest_l, crest_r = crest_points(scene.base_x, reach, *setup.gravity_vector(scene))
         y_floor = profile_floor(scene.base_x, reach)
     else:
         # clumps: the rest test is "slow, in contact and at a local minimum of the rigid
         # contact height" (docs/clumps.md), the crest-energy test is off; the energy floor is
         # the base line (a clump's centre of mass stays above the line of base centres)
-        crest_l = crest_r = np.full(len(scene.base_x), np.inf)
+        crest_l = crest_r = _no_crests(len(scene.base_x))
         y_floor = 0.0
     probe_x, probe_th = probe_steps(body, scene.base_r)
     return dict(cx=np.ascontiguousarray(scene.base_x, dtype=float), creach=creach,
@@ -178,8 +185,8 @@ def _run_clump(a, scene, damp, x0, y0, th0, vx0, vy0, w0, touched0, dt, t_max, o
     s = scene.solver
     gx, gy = setup.gravity_vector(scene)
     # settling: at rest = slow for rest_time (an unstable symmetric equilibrium is accepted)
-    crest_l = np.full(len(a["cx"]), np.inf) if settling else a["crest_left"]
-    crest_r = np.full(len(a["cx"]), np.inf) if settling else a["crest_right"]
+    crest_l = _no_crests(len(a["cx"])) if settling else a["crest_left"]
+    crest_r = _no_crests(len(a["cx"])) if settling else a["crest_right"]
     return run_clump(a["cx"], a["creach"], a["cbound"], a["cstart"], a["ex"], a["ey"], a["er"],
                      a["stiff"], damp, a["lo"], a["hi"], crest_l, crest_r,
                      a["bx"], a["by"], a["brad"], *_modes(scene),

@@ -4,7 +4,7 @@ The moving disc's centre (radius ``r``) stays on or above the upper envelope of 
 radius ``R_j = r + r_j`` about the base centres ``(x_j, 0)``. The rigid solvers
 (:mod:`bumpsim.solvers.event`, :mod:`bumpsim.solvers.paper`) move *on* it
 (:class:`CentroidProfile`); the DEM kernels use it to limit the contact search
-(:func:`reach_ranges`), for their rest test (:func:`crest_heights`) and for the energy-growth
+(:func:`reach_ranges`), for their rest test (:func:`crest_points`) and for the energy-growth
 guard's exchangeable energy (:func:`profile_floor`).
 """
 from __future__ import annotations
@@ -118,20 +118,50 @@ def reach_ranges(base_x: np.ndarray, reach: np.ndarray):
     return np.clip(lo, 0, n - 1).astype(np.int64), np.clip(hi, 0, n - 1).astype(np.int64)
 
 
-def crest_heights(base_x: np.ndarray, reach: np.ndarray, on_envelope: np.ndarray):
-    """Heights of the nearest centroid-profile crests left (``x_j <= x_i``) and right
-    (``x_j > x_i``) of each interval i: a body whose mechanical energy is below both cannot leave
-    the trough (used by the rest test). ``inf`` where there is no crest on that side."""
+def crest_points(base_x: np.ndarray, reach: np.ndarray, gx: float, gy: float):
+    """The nearest crests of the centroid profile left and right of each interval
+    ``[x_i, x_{i+1})`` in the potential of gravity ``(g_x, g_y)`` (SPEC §9.1): a body whose
+    mechanical energy is below the potential at both cannot leave its trough (the DEM kernels'
+    rest test).
+
+    A crest is a local maximum of ``U = −m g·r`` along the profile. The corners of the profile
+    are concave kinks, never maxima, so every crest lies inside an arc: on circle j (radius
+    ``R_j``) at the point farthest against gravity, ``(x_j, 0) − R_j ĝ = (x_j − R_j sin θ,
+    R_j cos θ)``, and only if it lies on the row ``[x_1, x_N]`` and no other circle covers it
+    (on a slope steeper than ``asin(pitch/(2R))`` the crests, and with them the troughs,
+    vanish). Left of interval i is the nearest crest of a disc ``j <= i``, right the nearest of
+    a disc ``j >= i + 1``; where a side has none the crest is at height ``inf`` (the body can
+    leave only over the row's end, which ends the run). On the level line (``g_x = 0``) the points are exactly the circle tops
+    ``(x_j, R_j)`` and the cover test is :func:`bumpsim.surfaces.tops_on_envelope`'s.
+
+    Returns ``(left, right)``: arrays ``(n, 2)`` of crest ``(x, y)`` (m) per interval.
+    """
+    base_x = np.asarray(base_x, dtype=np.float64)
+    reach = np.asarray(reach, dtype=np.float64)
     n = len(base_x)
+    g = math.hypot(gx, gy)
+    # unit vector along gravity: (0, -1) when level (and without gravity, where U = 0 anyway)
+    ux, uy = (gx / g, gy / g) if g > 0 else (0.0, -1.0)
+    px = base_x - reach * ux
+    py = -(reach * uy)
+    on = (px >= base_x[0]) & (px <= base_x[-1])      # the profile is clipped to the row
+    span = 2.0 * reach.max()
+    lo = np.searchsorted(base_x, px - span, side="left")
+    hi = np.searchsorted(base_x, px + span, side="right")
     idx = np.arange(n)
-    left_idx = np.maximum.accumulate(np.where(on_envelope, idx, -1))
-    right_src = np.where(on_envelope, idx, n)
-    right_idx = np.minimum.accumulate(right_src[::-1])[::-1]
-    right_idx = np.append(right_idx[1:], n)
-    top = np.append(reach, np.inf)
-    left_h = np.where(left_idx >= 0, top[np.maximum(left_idx, 0)], np.inf)
-    right_h = top[np.minimum(right_idx, n)]
-    return left_h, right_h
+    for k in range(int((hi - lo).max(initial=0))):
+        j = lo + k
+        ok = (j < hi) & (j != idx)
+        jj = np.minimum(j, n - 1)
+        on &= ~(ok & ((px - base_x[jj]) ** 2 + py ** 2 < reach[jj] ** 2 * (1 - 1e-14)))
+    left = np.maximum.accumulate(np.where(on, idx, -1))
+    right = np.minimum.accumulate(np.where(on, idx, n)[::-1])[::-1]
+    right = np.append(right[1:], n)
+    xs = np.append(px, 0.0)
+    ys = np.append(py, np.inf)
+    left = np.where(left >= 0, left, n)
+    return (np.ascontiguousarray(np.stack([xs[left], ys[left]], axis=1)),
+            np.ascontiguousarray(np.stack([xs[right], ys[right]], axis=1)))
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -15,12 +15,14 @@ from ..contact import hertz_coefficient, kawaguchi_restitution, restitution as d
 
 
 def gravity_vector(scene) -> tuple[float, float]:
-    """Gravity ``(g_x, g_y)`` (m/s²) in the frame of the line of base centres: ``(0, −g)``.
-
-    SPEC §9.1 (slopes) will make it ``g (sin θ, −cos θ)``; the DEM kernels already take the
-    vector and write ``U = −m (g_x (x − x0) + g_y (y − y0))``. The rigid solvers still take ``g``.
-    """
-    return 0.0, -scene.gravity
+    """Gravity ``(g_x, g_y)`` (m/s²) in the frame of the line of base centres:
+    ``g (sin θ, −cos θ)`` with θ = ``surface.slope`` (SPEC §9.1; a positive slope drives the
+    body towards +x). At θ = 0 exactly ``(0.0, −g)``, the level line's vector, so a scene with
+    ``slope: 0`` runs bitwise as one without the key. The DEM kernels take the vector and write
+    ``U = −m (g_x (x − x0) + g_y (y − y0))``."""
+    g = scene.gravity
+    th = math.radians(scene.slope)
+    return g * math.sin(th), -(g * math.cos(th))
 
 
 def mass_ratio(scene) -> np.ndarray:
