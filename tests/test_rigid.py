@@ -10,7 +10,7 @@ import pytest
 from scipy.integrate import quad, solve_ivp
 from scipy.optimize import brentq
 
-from bumpsim.solvers import event as ev, paper as pp, profile
+from bumpsim.solvers import arc, event as ev, flight, paper as pp, profile
 from bumpsim.trajectory import COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS
 
 G = 9.81
@@ -73,7 +73,7 @@ def test_arc_time_is_the_quadrature_of_the_pendulum(S, phi_a, phi_b):
         phi_b = math.asin(S)                       # the turning point
     f = lambda p: 1.0 / math.sqrt(2 * G * (S - math.sin(p)) / R)   # noqa: E731
     ref = quad(f, phi_a, phi_b, epsabs=0, epsrel=1e-13, limit=200)[0]
-    got = ev._arc_time(phi_a, phi_b, S, R, G, to_turn=S < 1)
+    got = arc.arc_time(phi_a, phi_b, S, R, G, S < 1)
     assert got == pytest.approx(ref, rel=1e-9)
 
 
@@ -83,12 +83,12 @@ def test_arc_closed_form_matches_a_tight_ode_integration(phi0, phid0):
     R = REACH
     S = math.sin(phi0) + R * phid0 ** 2 / (2 * G)
     sig = math.copysign(1.0, phid0)
-    kind, phe = ev._arc_next(phi0, sig, S, 0.05, math.pi - 0.05)
-    T = ev._arc_time(phi0, phe, S, R, G, to_turn=kind == ev._TURN)
+    kind, phe = arc.arc_next(phi0, sig, S, 0.05, math.pi - 0.05)
+    T = arc.arc_time(phi0, phe, S, R, G, kind == arc.ARC_TURN)
     ts = np.linspace(0, T, 41)
     sol = solve_ivp(lambda t, u: [u[1], -G / R * math.cos(u[0])], (0, T), [phi0, phid0],
                     method="DOP853", rtol=1e-13, atol=1e-14, t_eval=ts)
-    got = ev._arc_phi(np.full_like(ts, phi0), S, sig, R, G, ts)
+    got = np.array([arc.arc_psi(phi0, S, sig, R, G, t) for t in ts])
     np.testing.assert_allclose(got, sol.y[0], rtol=0, atol=2e-9)
     # the event angle is where the ODE arrives at time T
     assert sol.y[0][-1] == pytest.approx(phe, abs=2e-9)
@@ -104,16 +104,16 @@ def test_first_sign_change_of_polynomials():
         T = 2.5
         inside = roots[(roots > 0) & (roots < T)]
         want = inside[0] if len(inside) else np.inf
-        got = ev._first_sign_change(a, 4, T)
+        got = flight.first_sign_change(a, 4, T)
         if np.isfinite(want):
             assert got == pytest.approx(want, rel=1e-10, abs=1e-12)
         else:
             assert not np.isfinite(got)
     # a grazing double root (no crossing) is not a contact; a tiny root is found
     a = np.poly([0.5, 0.5, 2.0, 3.0])[::-1].copy()
-    assert ev._first_sign_change(a, 4, 1.0) == np.inf
+    assert flight.first_sign_change(a, 4, 1.0) == np.inf
     a = np.poly([1e-9, 2.0, 3.0])[::-1].copy()
-    assert ev._first_sign_change(a, 3, 1.0) == pytest.approx(1e-9, rel=1e-9)
+    assert flight.first_sign_change(a, 3, 1.0) == pytest.approx(1e-9, rel=1e-9)
 
 
 # ---------------------------------------------------------------------------------------------

@@ -13,7 +13,11 @@ module                 owns
 ``dem_disc``           the frictionless disc DEM kernel (the fast path)
 ``dem_body``           the rotating-body DEM kernel (clumps; friction, spin, slopes go here)
 ``driver``             the one Python driver of both DEM kernels (scene → arrays → Trajectory)
-``event``              the exact event-driven rigid solver (the reference)
+``event``              the exact event-driven rigid solver (the reference): profile arrays in,
+                       the compiled event loop, ``Trajectory`` out
+``event_kernel``       the compiled event loop (flights, slides, impacts, rest, samples)
+``flight``             parabola contacts: the quartic's first sign change, correctly rounded hypot
+``arc``                slides in closed form: the pendulum, elliptic F and Jacobi amplitude
 ``paper``              the paper's time-stepped rigid algorithm
 =====================  =========================================================================
 
