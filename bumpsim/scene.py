@@ -118,7 +118,7 @@ def parse_override(text: str) -> tuple[str, object]:
 
 
 #: solvers that take ``surface.slope`` (SPEC §9.1); the others refuse a slope != 0
-SLOPE_METHODS = ("dem",)
+SLOPE_METHODS = ("dem", "event", "paper")
 
 
 # ---------------------------------------------------------------------------- the scene

@@ -41,7 +41,7 @@ def simulate(scene) -> Trajectory:
     common = dict(base_x=scene.base_x, base_r=scene.base_r, body_radius=scene.body_radius,
                   mass=scene.body_mass, restitution=setup.restitution(scene), x0=scene.x0,
                   y0=scene.y0, vx0=scene.vx0, vy0=scene.vy0, gravity=scene.gravity,
-                  t_max=float(scene.solver["t_max"]))
+                  t_max=float(scene.solver["t_max"]), slope=scene.slope)
     if method == "event":
         from .event import solve_event
 

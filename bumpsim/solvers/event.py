@@ -31,17 +31,7 @@ from ..trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, OFF_SUBSTRATE, REST, 
                           STATUS_NAMES, T_MAX, Trajectory)
 from . import event_kernel as ek
 from .profile import CentroidProfile
-
-
-def gravity_vector(gravity: float, slope: float) -> tuple[float, float]:
-    """Gravity ``g (sin θ, -cos θ)`` in the line frame (SPEC §9.1): θ = ``slope`` in degrees,
-    positive drives the body in +x; θ = 0 gives exactly ``(0, -g)``."""
-    slope = float(slope)
-    if not abs(slope) < 90.0:
-        raise ValueError(f"slope must satisfy |slope| < 90 degrees, got {slope!r}")
-    th = math.radians(slope)
-    g = float(gravity)
-    return g * math.sin(th), -g * math.cos(th)
+from .setup import line_gravity
 
 
 def tilted_troughs(prof: CentroidProfile, slope_rad: float):
@@ -53,7 +43,9 @@ def tilted_troughs(prof: CentroidProfile, slope_rad: float):
     so it is a trough (a local minimum of U) exactly when it lies between the tilted crests of
     its two arcs; its basin is the x-interval between them. On a steep slope a corner whose
     down-slope arc has its crest beyond the corner is no trough (the body cannot rest there).
-    θ = 0 gives the horizontal troughs (``x_left_disc < x_c < x_right_disc``) bitwise.
+    θ = 0 gives the horizontal troughs (``x_left_disc < x_c < x_right_disc``) bitwise. (The
+    tilted crests are those of :func:`bumpsim.solvers.profile.crest_points`, the DEM kernels'
+    rest test, here per envelope arc.)
     """
     crest = prof.base_x[prof.disc] - prof.reach[prof.disc] * math.sin(slope_rad)
     lo, hi = crest[:-1].copy(), crest[1:].copy()
@@ -105,7 +97,7 @@ def solve_event(base_x, base_r, body_radius, mass, restitution, x0, y0, vx0, vy0
     g = float(gravity)
     if g <= 0:
         raise ValueError("gravity must be positive (along -y)")
-    gx, gy = gravity_vector(g, slope)
+    gx, gy = line_gravity(g, slope)
     e_arr = np.broadcast_to(np.asarray(restitution, dtype=np.float64), prof.base_x.shape)
     if np.any(e_arr < 0) or np.any(e_arr > 1):
         raise ValueError("restitution must lie in [0, 1]")

@@ -14,6 +14,7 @@ import numpy as np
 from ..trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, OFF_SUBSTRATE, REST, RUNNING,
                           SAMPLE_FIELDS, STATUS_NAMES, T_MAX, UNSTABLE, Trajectory)
 from .profile import CentroidProfile
+from .setup import line_gravity
 
 # ================================================================================================
 # solve_paper: the paper's time-stepped algorithm (§2.3.1-2.3.4, eqs. 4-38, Fig. 6)
@@ -34,16 +35,19 @@ def _paper_arc_at(x, i, env_xr):
 
 
 @numba.njit(cache=True)
-def _paper_slide(x, y, w, cx, R, g, tau):
+def _paper_slide(x, y, w, cx, R, g, slope, cth, sth, tau):
     """One sliding update over ``tau`` (eqs. 29-38). ``w`` is the paper's ω, positive
-    clockwise (§2.3.3: θ clockwise, γ anticlockwise). Returns x, y, vx, vy, ω, turned."""
+    clockwise (§2.3.3: θ clockwise, γ anticlockwise). On a line inclined by ``slope`` (rad,
+    ``cth``/``sth`` its cosine and sine; SPEC §9.1) gravity's tangential part is
+    ``g cos(γ - θ)`` and the energy of eq. 35 counts the along-slope drop too; θ = 0 is the
+    paper's horizontal line bitwise. Returns x, y, vx, vy, ω, turned."""
     gam = math.atan2(y, x - cx)                       # eq. 17
-    wd = g * math.cos(gam) / R                        # eq. 30
+    wd = g * math.cos(gam - slope) / R                # eq. 30 (tilted vertical)
     th = w * tau + 0.5 * wd * tau * tau               # eq. 31 (second term uses ω̇, SPEC §3)
     gn = gam - th                                     # eq. 32
     xn = x + R * (math.cos(gn) - math.cos(gam))       # eq. 33
     yn = y + R * (math.sin(gn) - math.sin(gam))       # eq. 34
-    rad = w * w - 2.0 * g * (yn - y) / (R * R)        # eq. 35
+    rad = w * w - 2.0 * g * ((yn - y) * cth - (xn - x) * sth) / (R * R)   # eq. 35
     s = 1.0 if w > 0.0 else -1.0
     if w == 0.0:
         s = 1.0 if wd > 0.0 else -1.0
@@ -61,8 +65,12 @@ def _paper_slide(x, y, w, cx, R, g, tau):
 
 
 @numba.njit(cache=True)
-def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, g, x0, y0, vx0, vy0,
-                  t_max, dt, every, max_imp, rebound_gravity):
+def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, gx, gy, x0, y0, vx0,
+                  vy0, t_max, dt, every, max_imp, rebound_gravity):
+    g = math.hypot(gx, gy)                            # gravity (gx, gy) in the line frame
+    slope = math.atan2(gx, -gy)                       # θ (SPEC §9.1); 0 when gx = 0
+    cth = -gy / g
+    sth = gx / g
     n_env = len(env_cx)
     n_samp = int(t_max / every) + 3
     samp = np.zeros((n_samp, 13))
@@ -92,7 +100,7 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, g, x
     else:
         mode = _FLY
         status = UNSTABLE
-    y_start = y
+    x_start, y_start = x, y
     Eb = 0.0
     n_steps = int(math.ceil(t_max / dt - 1e-9))
     step = 0
@@ -107,7 +115,7 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, g, x
                 fy = 0.0
                 if mode == _SLIDE:
                     gam = math.atan2(y, x - env_cx[i_s])
-                    nf = mass * (g * math.sin(gam) - (vx * vx + vy * vy) / env_R[i_s])
+                    nf = mass * (g * math.sin(gam - slope) - (vx * vx + vy * vy) / env_R[i_s])
                     fx = nf * math.cos(gam)
                     fy = nf * math.sin(gam)
                 samp[ns, 0] = t
@@ -116,7 +124,7 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, g, x
                 samp[ns, 3] = vx
                 samp[ns, 4] = vy
                 samp[ns, 7] = 0.5 * mass * (vx * vx + vy * vy)
-                samp[ns, 9] = mass * g * (y - y_start)
+                samp[ns, 9] = mass * g * ((y - y_start) * cth - (x - x_start) * sth)
                 samp[ns, 10] = Eb
                 samp[ns, 11] = fx
                 samp[ns, 12] = fy
@@ -137,11 +145,12 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, g, x
         # ---- tentative update of the current motion ---------------------------------------
         turned = False
         if mode == _SLIDE:
-            xn, yn, vxn, vyn, wn, turned = _paper_slide(x, y, w, env_cx[i_s], env_R[i_s], g, h)
+            xn, yn, vxn, vyn, wn, turned = _paper_slide(x, y, w, env_cx[i_s], env_R[i_s], g,
+                                                        slope, cth, sth, h)
         else:
-            vxn = vx                                  # eq. 7
-            vyn = vy - g * h                          # eq. 8 (sign fixed, SPEC §3)
-            xn = x + vx * h                           # eq. 9
+            vxn = vx + gx * h                         # eq. 7 (+ the along-slope gravity)
+            vyn = vy + gy * h                         # eq. 8 (sign fixed, SPEC §3)
+            xn = x + 0.5 * (vxn + vx) * h             # eq. 9 (exact trapezoid, as eq. 10)
             yn = y + 0.5 * (vyn + vy) * h             # eq. 10
             wn = 0.0
         if xn < x_lo or xn > x_hi:
@@ -183,7 +192,10 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, g, x
             gg = math.atan2(yc, xc - cxj)
             xc, yc = cxj + Rj * math.cos(gg), Rj * math.sin(gg)
         vxc = vx                                      # eq. 15
-        rad = vy * vy - 2.0 * g * (yc - y)            # eq. 16 (sign of g as in eq. 8)
+        if gx != 0.0:                                 # ... from energy along the slope too
+            vxc = (1.0 if vx > 0.0 else -1.0) * math.sqrt(max(vx * vx + 2.0 * gx * (xc - x),
+                                                              0.0))
+        rad = vy * vy + 2.0 * gy * (yc - y)           # eq. 16 (sign of g as in eq. 8)
         vyc = (1.0 if vy > 0.0 else -1.0) * math.sqrt(max(rad, 0.0))
         gam = math.atan2(yc, xc - cxj)                # eq. 17
         cg, sg = math.cos(gam), math.sin(gam)
@@ -211,7 +223,8 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, g, x
                 colls[nc, 3] = gam
                 colls[nc, 4] = vxc
                 colls[nc, 5] = -vs * sg + vnr * cg
-                colls[nc, 6] = 0.5 * mass * (vxc * vxc + vyc * vyc) + mass * g * (yc - y_start)
+                colls[nc, 6] = 0.5 * mass * (vxc * vxc + vyc * vyc) + mass * g * (
+                    (yc - y_start) * cth - (xc - x_start) * sth)
                 colls[nc, 7] = dE
                 last_coll = nc
                 nc += 1
@@ -220,12 +233,13 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, g, x
         vx1 = -vs * sg + vnr * cg                     # eq. 23 fixed: v = v_s t + v_n n
         vy1 = vs * cg + vnr * sg                      # eq. 24 fixed
         tau2 = h - dt0
-        vx2 = vx1                                     # eq. 25
-        vy2 = vy1 - g * tau2                          # eq. 26 (sign of g as in eq. 8)
-        x2 = xc + vx1 * tau2                          # eq. 27
+        vx2 = vx1 + gx * tau2                         # eq. 25 (+ the along-slope gravity)
+        vy2 = vy1 + gy * tau2                         # eq. 26 (sign of g as in eq. 8)
         if rebound_gravity:
+            x2 = xc + 0.5 * (vx1 + vx2) * tau2        # eq. 27 with gravity (as eq. 10)
             y2 = yc + 0.5 * (vy1 + vy2) * tau2        # eq. 28 with gravity (as eq. 10)
         else:
+            x2 = xc + vx1 * tau2                      # eq. 27 as printed
             y2 = yc + vy1 * tau2                      # eq. 28 as printed
         j2 = _paper_arc_at(x2, j, env_xr)
         if math.hypot(x2 - env_cx[j2], y2) > env_R[j2]:   # D > R: the next bounce
@@ -242,7 +256,8 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, g, x
         w = -vs / Rj                                  # eq. 29 (ω clockwise positive)
         mode = _SLIDE
         i_s = j
-        xs, ys, vxs, vys, ws, turned = _paper_slide(xc, yc, w, cxj, Rj, g, tau2)
+        xs, ys, vxs, vys, ws, turned = _paper_slide(xc, yc, w, cxj, Rj, g, slope, cth, sth,
+                                                    tau2)
         x, y, vx, vy, w, t, i = xs, ys, vxs, vys, ws, t_new, j
         if turned:
             status = REST
@@ -251,7 +266,7 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, g, x
 
 def solve_paper(base_x, base_r, body_radius, mass, restitution, x0, y0, vx0, vy0, gravity,
                 t_max, dt, output_every, *, rebound_gravity=True,
-                max_impacts=200_000) -> Trajectory:
+                max_impacts=200_000, slope=0.0) -> Trajectory:
     """The paper's own time-stepped rigid-body algorithm (paper §2.3, eqs. 4-38, Fig. 6; SPEC §3
     ``paper``), with the typos fixed as SPEC §3 lists and the choices below.
 
@@ -277,6 +292,12 @@ def solve_paper(base_x, base_r, body_radius, mass, restitution, x0, y0, vx0, vy0
       slide" branch of §2.3.2 could never be taken;
     * no detachment test exists in the paper (sliding keeps ``D = R``); kept that way.
 
+    ``slope`` (degrees, ``|θ| < 90``; SPEC §9.1): the same equations under the line-frame gravity
+    ``g (sin θ, -cos θ)``: eqs. 7-10 and 25-28 gain the along-slope term (eqs. 9 and 27 as the
+    exact trapezoid, like eqs. 10 and 28), eq. 15 takes ``v_x`` from energy like eq. 16 does
+    ``v_y``, eq. 30 uses ``cos(γ - θ)`` and eq. 35 the tilted potential. θ = 0 is bitwise the
+    horizontal algorithm.
+
     Returns a :class:`Trajectory` (``steps`` = time steps; ``extra_attrs``: ``dt``,
     ``impacts_total``, ``impacts_truncated``, ``x_first_turn``).
     """
@@ -285,11 +306,12 @@ def solve_paper(base_x, base_r, body_radius, mass, restitution, x0, y0, vx0, vy0
     e_arr = np.broadcast_to(np.asarray(restitution, dtype=np.float64), prof.base_x.shape)
     if not (dt > 0 and output_every > 0 and t_max >= 0):
         raise ValueError("dt, output_every must be > 0 and t_max >= 0")
+    gx, gy = line_gravity(float(gravity), slope)
     d = prof.disc
     samp, colls, imps, status, steps, n_imp = _paper_kernel(
         prof.base_x[d].copy(), prof.reach[d].copy(), prof.xr.copy(),
-        np.ascontiguousarray(e_arr[d]), d.copy(), prof.x_lo, prof.x_hi, float(mass),
-        float(gravity), float(x0), float(y0), float(vx0), float(vy0), float(t_max), float(dt),
+        np.ascontiguousarray(e_arr[d]), d.copy(), prof.x_lo, prof.x_hi, float(mass), gx, gy,
+        float(x0), float(y0), float(vx0), float(vy0), float(t_max), float(dt),
         float(output_every), int(max_impacts), bool(rebound_gravity))
     samples = {name: np.ascontiguousarray(samp[:, k]) for k, name in enumerate(SAMPLE_FIELDS)}
     collisions = {name: colls[:, k].copy() for k, name in enumerate(COLLISION_FIELDS)}

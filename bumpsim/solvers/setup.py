@@ -14,15 +14,24 @@ import numpy as np
 from ..contact import hertz_coefficient, kawaguchi_restitution, restitution as dem_restitution
 
 
+def line_gravity(g: float, slope: float) -> tuple[float, float]:
+    """Gravity ``(g_x, g_y) = g (sin θ, −cos θ)`` (m/s²) in the frame of the line of base centres
+    inclined by ``slope`` = θ degrees (SPEC §9.1; positive drives the body towards +x);
+    ``|θ| < 90``. At θ = 0 exactly ``(0.0, −g)``, the level line's vector."""
+    slope = float(slope)
+    if not abs(slope) < 90.0:
+        raise ValueError(f"slope must satisfy |slope| < 90 degrees, got {slope!r}")
+    th = math.radians(slope)
+    return g * math.sin(th), -(g * math.cos(th))
+
+
 def gravity_vector(scene) -> tuple[float, float]:
     """Gravity ``(g_x, g_y)`` (m/s²) in the frame of the line of base centres:
     ``g (sin θ, −cos θ)`` with θ = ``surface.slope`` (SPEC §9.1; a positive slope drives the
     body towards +x). At θ = 0 exactly ``(0.0, −g)``, the level line's vector, so a scene with
     ``slope: 0`` runs bitwise as one without the key. The DEM kernels take the vector and write
     ``U = −m (g_x (x − x0) + g_y (y − y0))``."""
-    g = scene.gravity
-    th = math.radians(scene.slope)
-    return g * math.sin(th), -(g * math.cos(th))
+    return line_gravity(scene.gravity, scene.slope)
 
 
 def mass_ratio(scene) -> np.ndarray:
