@@ -99,7 +99,7 @@ def compare(damping_mass, dashpot, lmp="lmp", dt_safety=0.005):
     sc = bumpsim.load_scene(cfg)
     ds = bumpsim.run(sc)
     walls = [float(bumpsim.run(sc).attrs["wall_seconds"]) for _ in range(3)]
-    t_end = float(ds["t"].values[-1]) + 2.0
+    t_end = float(ds["time"].values[-1]) + 2.0
     lm = run_lammps(sc, t_end, lmp=lmp)
     x0 = sc.x0
     S_l = lm["x"] - x0
@@ -112,8 +112,8 @@ def compare(damping_mass, dashpot, lmp="lmp", dt_safety=0.005):
     grid = np.linspace(0.0, hi, 20000)
     rms = float(np.sqrt(np.mean((np.interp(grid, s_b, v_b) - np.interp(grid, s_l, v_l)) ** 2)))
     # the same time trace (LAMMPS prints every 100 steps; bumpsim samples every 1e-4 s)
-    vx_b_at_l = np.interp(lm["t"], ds["t"].values, ds["vx"].values)
-    t_ok = lm["t"] <= ds["t"].values[-1]
+    vx_b_at_l = np.interp(lm["t"], ds["time"].values, ds["vx"].values)
+    t_ok = lm["t"] <= ds["time"].values[-1]
     rms_t = float(np.sqrt(np.mean((vx_b_at_l[t_ok] - lm["vx"][t_ok]) ** 2)))
     rec = {"damping_mass": damping_mass, "dashpot": dashpot, "dt": setup.time_step(sc),
            "bumpsim_status": ds.attrs["status"], "bumpsim_S_stop": float(ds.attrs["S_stop"]),

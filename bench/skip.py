@@ -102,7 +102,7 @@ def adaptive_potential():
     k_t = 1.5 * K * np.sqrt(np.maximum(delta, d_static))
     safety = float(sc.solver["dt_safety"])
     dt_ad = safety * 2 * math.pi * np.sqrt(m / (2 * k_t))
-    t = ds["t"].values
+    t = ds["time"].values
     steps_ad = float(np.sum(np.diff(t) / dt_ad[1:]))
     steps_fixed = int(ds.attrs["steps"])
     return {"steps_fixed": steps_fixed, "steps_ideal_adaptive": steps_ad,

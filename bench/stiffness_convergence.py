@@ -90,7 +90,7 @@ def first_turn(traj) -> tuple[float, float]:
         return math.nan, math.nan
     i = int(i[0])
     w = vx[i] / (vx[i] - vx[i + 1])
-    t, x = traj.samples["t"], traj.samples["x"]
+    t, x = traj.samples["time"], traj.samples["x"]
     return float(t[i] + w * (t[i + 1] - t[i])), float(x[i] + w * (x[i + 1] - x[i]))
 
 

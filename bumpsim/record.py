@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .result import atomic_output
+from .result import atomic_output, time_seconds
 
 #: timeline of all time-varying data (a duration: simulated seconds)
 TIMELINE = "sim_time"
@@ -82,21 +82,21 @@ def check_result(name: str, ds) -> None:
 
     if not isinstance(ds, xr.Dataset):
         raise ValueError(f"{name}: not an xarray.Dataset ({type(ds).__name__})")
-    missing = [v for v in ("t",) + REQUIRED_VARS if v not in ds.variables]
+    missing = [v for v in ("time",) + REQUIRED_VARS if v not in ds.variables]
     if "body_radius" not in ds.attrs:
         missing.append("attribute body_radius")
     if missing:
         raise ValueError(f"{name}: not a bumpsim result (missing {', '.join(missing)})")
-    t = np.asarray(ds["t"].values, dtype=np.float64)
+    t = time_seconds(ds)
     if t.ndim != 1 or len(t) == 0:
         raise ValueError(f"{name}: not a bumpsim result (no time samples)")
-    for v in ("t", "x", "y"):
-        if ds[v].dims != ds["t"].dims:
+    for v in ("time", "x", "y"):
+        if ds[v].dims != ds["time"].dims:
             raise ValueError(f"{name}: not a bumpsim result ({v} is not on dimension time)")
-        if not np.isfinite(ds[v].values).all():
+        if not np.isfinite(t if v == "time" else ds[v].values).all():
             raise ValueError(f"{name}: {v} has non-finite values")
     if np.any(np.diff(t) < 0):
-        raise ValueError(f"{name}: time t is not non-decreasing")
+        raise ValueError(f"{name}: time is not non-decreasing")
     if len(ds["base_x"]) == 0 or len(ds["base_x"]) != len(ds["base_r"]):
         raise ValueError(f"{name}: not a bumpsim result (base_x/base_r empty or unequal)")
     if not float(ds.attrs["body_radius"]) > 0:
@@ -132,7 +132,7 @@ def default_force_scale(datasets: dict) -> float:
     except (TypeError, ValueError):
         w = 0.0
     if not (np.isfinite(w) and w > 0):
-        every = np.arange(ds.sizes[ds["t"].dims[0]])
+        every = np.arange(ds.sizes["time"])
         f = np.hypot(_values(ds, "contact_force_x", every), _values(ds, "contact_force_y", every))
         f = f[np.isfinite(f) & (f > 0)]
         w = float(np.median(f)) if len(f) else 0.0
@@ -273,7 +273,7 @@ def _write(cases, tmp, fps, plot_fps, force_scale, application_id, recording_id)
 def _send_case(rec, name, ent, ds, color, fps, plot_fps, force_scale, multi, base_x0, base_r0):
     import rerun as rr
 
-    t_all = np.asarray(ds["t"].values, dtype=np.float64)
+    t_all = time_seconds(ds)
     idx = frame_indices(t_all, fps)
     t = t_all[idx]
     n = len(idx)

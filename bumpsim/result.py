@@ -18,9 +18,13 @@ import xarray as xr
 from .scene import Scene
 from .trajectory import Trajectory
 
+#: units of the CF time coordinate ``time`` (SPEC §8.2): CF-1.8 §4.4 needs a reference time;
+#: a run has no date, so the epoch is nominal and time 0 is the start of the run
+TIME_UNITS = "seconds since 1970-01-01 00:00:00"
+
 #: name -> (units, long_name) of every variable bumpsim writes
 VARIABLES = {
-    "t": ("s", "simulation time"),
+    "time": (TIME_UNITS, "simulation time since the start of the run"),
     "x": ("m", "x of the moving body's centre of mass"),
     "y": ("m", "y of the moving body's centre of mass"),
     "vx": ("m s-1", "velocity v_x along the line of base centres (horizontal when level)"),
@@ -74,6 +78,27 @@ def versions() -> dict:
             "netcdf4_version": netCDF4.__version__, "python_version": platform.python_version()}
 
 
+def history_line(what: str) -> str:
+    """One line of the CF global attribute ``history``: UTC time stamp, what was made, by which
+    bumpsim version."""
+    from datetime import datetime, timezone
+
+    from . import __version__
+
+    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ")
+    return f"{stamp} bumpsim {__version__}: {what}"
+
+
+def time_seconds(ds: xr.Dataset) -> np.ndarray:
+    """The sample times of a result in seconds since the start of the run (float64), whether
+    ``time`` was read as numbers (:func:`open_result`, ``decode_times=False``) or decoded by
+    xarray to datetime64 against its nominal epoch."""
+    t = ds["time"].values
+    if np.issubdtype(t.dtype, np.datetime64):
+        return (t - np.datetime64("1970-01-01T00:00:00", "ns")) / np.timedelta64(1, "s")
+    return np.asarray(t, dtype=np.float64)
+
+
 def _var(dim, values, name, dtype=np.float64):
     units, long_name = VARIABLES[name]
     return xr.Variable(dim, np.asarray(values, dtype=dtype),
@@ -114,7 +139,12 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
         for name, vals in (("base_clump_dx", base.x), ("base_clump_dy", base.y),
                            ("base_clump_r", base.r)):
             data[name] = _var("base_clump_disc", vals / base.equivalent_radius, name)
-    coords = {"t": _var("time", s["t"], "t")}
+    time = _var("time", s["time"], "time")
+    time.attrs.update(standard_name="time", axis="T", calendar="standard",
+                      comment="simulation time; the epoch in the units is nominal (CF needs "
+                              "one): time 0 is the start of the run. bumpsim.open_result reads "
+                              "it as float seconds (xarray's decode_times=False)")
+    coords = {"time": time}
     ds = xr.Dataset(data, coords=coords)
 
     e_t = ds["E_t"].values
@@ -132,6 +162,8 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
     attrs = {
         "Conventions": "CF-1.8",
         "title": "bumpsim run",
+        "history": history_line(f"{scene.solver['method']} run of the scene in attribute "
+                                "'scene'"),
         "source": f"bumpsim {scene.solver['method']} solver",
         "references": "Wang et al., Granular Matter 21(2), 2019, doi:10.1007/s10035-019-0879-5",
         "method": scene.solver["method"],
@@ -208,16 +240,35 @@ def atomic_output(path):
         raise
 
 
+def _cf_encoding(ds: xr.Dataset) -> dict:
+    """zlib on every variable; CF-1.8 on the way out: no ``_FillValue`` on a coordinate variable
+    (§2.5.1), no 64-bit integers (§2.2: written as int32, or as double if a value does not
+    fit)."""
+    enc = {}
+    for name, var in ds.variables.items():
+        e = {"zlib": True, "complevel": 4, "shuffle": True}
+        if name in ds.dims:
+            e["_FillValue"] = None
+        if var.dtype.kind in "iu" and var.dtype.itemsize > 4:
+            v = var.values
+            fits = v.size == 0 or (v.min() >= np.iinfo(np.int32).min
+                                   and v.max() <= np.iinfo(np.int32).max)
+            e["dtype"] = np.int32 if fits else np.float64
+        enc[name] = e
+    return enc
+
+
 def write_netcdf(ds: xr.Dataset, path) -> Path:
-    """Write ``ds`` to ``path`` atomically (:func:`atomic_output`), with zlib compression on
-    every variable."""
-    enc = {name: {"zlib": True, "complevel": 4, "shuffle": True} for name in ds.variables}
+    """Write ``ds`` to ``path`` atomically (:func:`atomic_output`), zlib compression on every
+    variable, CF-1.8 encoding (:func:`_cf_encoding`)."""
+    enc = _cf_encoding(ds)
     with atomic_output(path) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", encoding=enc)
     return Path(path)
 
 
 def open_result(path) -> xr.Dataset:
-    """Load a result file fully into memory and close it (safe to overwrite afterwards)."""
-    with xr.open_dataset(path, engine="netcdf4") as ds:
+    """Load a result file fully into memory and close it (safe to overwrite afterwards); ``time``
+    stays float seconds (``decode_times=False``, see :data:`TIME_UNITS`)."""
+    with xr.open_dataset(path, engine="netcdf4", decode_times=False) as ds:
         return ds.load()

@@ -18,7 +18,7 @@ STATUS_NAMES = {REST: "rest", OFF_SUBSTRATE: "off_substrate", T_MAX: "t_max", UN
 
 #: names of the per-sample arrays (dimension ``time``), SPEC §8.2 plus the contact force
 SAMPLE_FIELDS = (
-    "t", "x", "y", "vx", "vy", "omega", "theta",
+    "time", "x", "y", "vx", "vy", "omega", "theta",
     "E_k", "E_s", "U", "E_beta", "contact_force_x", "contact_force_y",
 )
 #: names of the per-primary-collision arrays (dimension ``collision``), SPEC §8.2

@@ -587,7 +587,7 @@ def _event_samples(prof, g, m, y_start, segs_f, segs_a, t_end, every, final, ini
             (X, Y, VX, VY, EB, FX, FY), (xf, yf, vxf, vyf, ebf, fxf, fyf)))
     else:                                    # the last grid time is the final time
         X[-1], Y[-1], VX[-1], VY[-1], EB[-1], FX[-1], FY[-1] = xf, yf, vxf, vyf, ebf, fxf, fyf
-    out = {"t": tg, "x": X, "y": Y, "vx": VX, "vy": VY,
+    out = {"time": tg, "x": X, "y": Y, "vx": VX, "vy": VY,
            "omega": np.zeros_like(tg), "theta": np.zeros_like(tg),
            "E_k": 0.5 * m * (VX * VX + VY * VY), "E_s": np.zeros_like(tg),
            "U": m * g * (Y - y_start), "E_beta": EB,

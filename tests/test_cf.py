@@ -19,13 +19,22 @@ CASES = {
 }
 
 
-def cf_failures(path):
-    """(score, possible, [(priority, section, first message)]) of the high- and
-    medium-priority checks of ``cf:1.8`` that do not score full marks."""
+@pytest.fixture(scope="module")
+def suite():
+    import warnings
+
     from compliance_checker.runner import CheckSuite
 
     cs = CheckSuite()
-    cs.load_all_available_checkers()
+    with warnings.catch_warnings():     # the package's own deprecated IOOS SOS checkers
+        warnings.simplefilter("ignore", DeprecationWarning)
+        cs.load_all_available_checkers()
+    return cs
+
+
+def cf_failures(cs, path):
+    """(score, possible, [(priority, section, first message)]) of the high- and
+    medium-priority checks of ``cf:1.8`` that do not score full marks."""
     ds = cs.load_dataset(str(path))
     groups, errors = cs.run_all(ds, ["cf:1.8"], skip_checks=[])["cf:1.8"]
     assert not errors, errors
@@ -37,11 +46,11 @@ def cf_failures(path):
 
 
 @pytest.mark.parametrize("case", list(CASES))
-def test_cf18_no_high_or_medium_failures(tmp_path, case):
+def test_cf18_no_high_or_medium_failures(tmp_path, suite, case):
     out = tmp_path / f"{case}.nc"
     args = CASES[case]
     assert main([args[0], "-q", *args[1:], "-o", str(out)]) == 0
-    score, possible, bad = cf_failures(out)
+    score, possible, bad = cf_failures(suite, out)
     assert bad == [], f"{case}: {score}/{possible}: {bad}"
     ds = open_result(out)
     assert ds.attrs["Conventions"] == "CF-1.8"

@@ -10,7 +10,7 @@ import xarray as xr
 from bumpsim.cli import main
 from bumpsim.result import open_result
 
-SAMPLE_VARS = ["t", "x", "y", "vx", "vy", "omega", "theta", "E_k", "E_s", "U", "E_beta", "E_t"]
+SAMPLE_VARS = ["time", "x", "y", "vx", "vy", "omega", "theta", "E_k", "E_s", "U", "E_beta", "E_t"]
 COLLISION_VARS = ["collision_t", "collision_x", "collision_disc", "collision_angle",
                   "collision_vx_before", "collision_vx_after", "collision_E_m", "collision_dE"]
 

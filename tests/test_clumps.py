@@ -234,7 +234,7 @@ def test_angular_momentum_in_flight_changes_only_by_the_gravity_torque():
     assert tr.impacts["impact_t"].size == 0
     inertia, m, g = tr.extra_attrs["body_inertia"], sc.body_mass, sc.gravity
     ang = m * (s["x"] * s["vy"] - s["y"] * s["vx"]) + inertia * s["omega"]
-    t = s["t"]
+    t = s["time"]
     expected = ang[0] - m * g * (x0 * t + 0.5 * vx0 * t * t)   # dL/dt = -m g x(t)
     np.testing.assert_allclose(ang, expected, rtol=1e-11, atol=1e-9)
     np.testing.assert_allclose(s["omega"], w0, rtol=1e-14)

@@ -133,7 +133,7 @@ def max_position_difference(cfg) -> float:
         assert set(a) == set(b)
         for name in a:
             assert a[name].shape == b[name].shape and a[name].dtype == b[name].dtype, name
-    np.testing.assert_array_equal(new.samples["t"][:-1], old.samples["t"][:-1])
+    np.testing.assert_array_equal(new.samples["time"][:-1], old.samples["time"][:-1])
     worst = 0.0
     for grp, names in (("samples", ("x", "y")), ("impacts", ("impact_x",)),
                        ("collisions", ("collision_x",))):

@@ -68,7 +68,7 @@ def synthetic(n=400, dt=1e-3, clump=False, x0=0.05, count=30, base_r=0.05):
         data["body_disc_dx"] = ("body_disc", [0.0, 0.2, -0.1])
         data["body_disc_dy"] = ("body_disc", [0.0, 0.0, 0.15])
         data["body_disc_r"] = ("body_disc", [0.2, 0.1, 0.08])
-    return xr.Dataset(data, coords={"t": ("time", t)},
+    return xr.Dataset(data, coords={"time": ("time", t)},
                       attrs={"body_radius": 0.3, "body_mass": 565.0, "gravity": 9.81,
                              "method": "dem", "status": "t_max", "S_stop": float(x[-1] - x0)})
 
@@ -116,7 +116,7 @@ def test_real_recording(real, tmp_path):
     np.testing.assert_allclose(sub["Points2D:radii"], real["base_r"], rtol=1e-6)
 
     # body: decimated frames on sim_time; last position = the NetCDF's last (x, y)
-    t = real["t"].values
+    t = real["time"].values
     idx = frame_indices(t, 60)
     body = rec["/world/dem/body"]
     assert len(body["t"]) == len(idx) < len(t)
@@ -170,7 +170,7 @@ def test_several_cases_and_clump(tmp_path):
               for c in ("dem", "event", "other_surface")}
     assert len(set(colors.values())) == 3
     assert rec["/plots/vx/event"]["static"]["SeriesLines:names"] == ["event"]
-    assert len(rec["/world/event/body"]["t"]) == len(frame_indices(event["t"].values, 100))
+    assert len(rec["/world/event/body"]["t"]) == len(frame_indices(event["time"].values, 100))
 
     # clump: every sub-disc rotated by theta about the centre
     body = rec["/world/event/body"]
@@ -193,7 +193,7 @@ def test_every_sample_and_plot_rate(tmp_path):
     ds = synthetic(n=500)
     rec = read_rrd(record(ds, tmp_path / "a.rrd", fps=None, plot_fps=50))
     assert len(rec["/world/dem/body"]["t"]) == 500
-    assert len(rec["/plots/vx/dem"]["t"]) == len(frame_indices(ds["t"].values, 50))
+    assert len(rec["/plots/vx/dem"]["t"]) == len(frame_indices(ds["time"].values, 50))
 
 
 def test_large_recording_is_fast(tmp_path):
@@ -251,7 +251,7 @@ def test_cli_record(real, tmp_path, capsys):
     rec = read_rrd(out)
     assert "/world/dem/body" in rec and "/world/other/body" in rec
     assert rec["/plots/vx/other"]["static"]["SeriesLines:names"] == ["other"]
-    assert len(rec["/world/dem/body"]["t"]) == len(frame_indices(real["t"].values, 30))
+    assert len(rec["/world/dem/body"]["t"]) == len(frame_indices(real["time"].values, 30))
     # --fps 0: every sample
     assert main(["record", str(a), "-o", str(out), "--fps", "0", "-q"]) == 0
     assert len(read_rrd(out)["/world/dem/body"]["t"]) == real.sizes["time"]

@@ -126,8 +126,8 @@ def test_trajectory_is_complete_and_finite():
         for n in names:
             assert np.isfinite(np.asarray(group[n], dtype=float)).all(), n
     s = tr.samples
-    assert s["t"][0] == 0 and s["x"][0] == X0 and s["y"][0] == Y0
-    assert np.all(np.diff(s["t"]) > 0)
+    assert s["time"][0] == 0 and s["x"][0] == X0 and s["y"][0] == Y0
+    assert np.all(np.diff(s["time"]) > 0)
     assert (np.diff(s["E_beta"]) >= 0).all() and (tr.impacts["impact_vn"] > 0).all()
     assert (s["omega"] == 0).all() and (s["E_s"] == 0).all()
     # resting on two arcs: the contact force carries the weight
@@ -215,7 +215,7 @@ def test_detachment_where_centripetal_demand_equals_gravity():
     assert imp["impact_x"][0] == pytest.approx(px + vx * t_f, rel=1e-10)
     # sliding samples before t_d carry N >= 0, flight samples after carry none
     s = tr.samples
-    before, after = s["t"] < t_d - 1e-6, (s["t"] > t_d + 1e-6) & (s["t"] < t_d + t_f)
+    before, after = s["time"] < t_d - 1e-6, (s["time"] > t_d + 1e-6) & (s["time"] < t_d + t_f)
     assert (s["contact_force_y"][before] > 0).all() and (s["contact_force_y"][after] == 0).all()
 
 
@@ -230,7 +230,7 @@ def test_a_flight_reversed_in_time_retraces_itself():
                              -(vy0 - G * t1), G, t1, 1e-3)
     assert back.status == "t_max" and len(back.impacts["impact_t"]) == 0
     s = back.samples
-    assert s["t"][-1] == t1
+    assert s["time"][-1] == t1
     np.testing.assert_allclose([s["x"][-1], s["y"][-1], s["vx"][-1], s["vy"][-1]],
                                [x0, y0, -vx0, -vy0], rtol=1e-12, atol=1e-13)
 

@@ -173,6 +173,7 @@ def run_metrics(ds: xr.Dataset, collision_index: int = 15, config: dict | None =
     ``config``: the run's resolved scene, if at hand (else parsed from the ``scene`` attribute).
     """
     from .. import surfaces
+    from ..result import time_seconds
     from ..scene import yaml_load
 
     a = ds.attrs
@@ -198,7 +199,7 @@ def run_metrics(ds: xr.Dataset, collision_index: int = 15, config: dict | None =
         discs_passed=(k_rest - start + 1) if s_stop >= 0 else (start - k_rest),
         n_collisions=n_c, n_impacts=ds.sizes.get("impact", 0),
         energy_residual=float(a["energy_residual"]), E_0=float(e_t[0]),
-        E_dissipated=float(ds["E_beta"].values[-1]), t_end=float(ds["t"].values[-1]),
+        E_dissipated=float(ds["E_beta"].values[-1]), t_end=float(time_seconds(ds)[-1]),
         wall_seconds=float(a["wall_seconds"]), steps=int(a["steps"]),
     )
     if n_c:

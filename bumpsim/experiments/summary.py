@@ -18,7 +18,7 @@ from .progress import progress
 
 def summary_dataset(records: list[dict], collision_index: int = 15) -> xr.Dataset:
     """Records of :func:`run_record` -> the summary Dataset (dimension ``run``, NaN padding)."""
-    from ..result import versions
+    from ..result import history_line, versions
 
     n = len(records)
     data = {}
@@ -67,6 +67,7 @@ def summary_dataset(records: list[dict], collision_index: int = 15) -> xr.Datase
                                   {"units": "1", "long_name": "number of valid base_disc entries"})
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update({"Conventions": "CF-1.8", "title": "bumpsim sweep summary",
+                     "history": history_line(f"summary of {n} runs"),
                      "bumpsim_summary": 1, "collision_index": collision_index,
                      "references": "Wang et al., Granular Matter 21(2), 2019"})
     ds.attrs.update(versions())
