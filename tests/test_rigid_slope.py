@@ -112,7 +112,7 @@ def test_event_flight_on_a_slope_is_the_tilted_parabola():
                            1e-3, slope=20.0)
     s = tr.samples
     assert len(tr.impacts["impact_t"]) == 0
-    t = s["t"]
+    t = s["time"]
     np.testing.assert_allclose(s["x"], x0 + vx0 * t + 0.5 * G * math.sin(th) * t * t,
                                rtol=0, atol=1e-15)
     np.testing.assert_allclose(s["y"], y0 + vy0 * t - 0.5 * G * math.cos(th) * t * t,
@@ -152,12 +152,12 @@ def test_paper_algorithm_converges_to_the_event_solution_on_a_slope():
     cfg = {"surface": {"slope": 2.0}, "contact": {"damping": 0.9}, "start": {"vx": 0.5},
            "solver": {"method": "event", "t_max": 2.5, "output_every": 1e-3}}
     ref = bumpsim.simulate(bumpsim.load_scene(cfg))
-    k = int(np.searchsorted(ref.samples["t"], 2.0))
+    k = int(np.searchsorted(ref.samples["time"], 2.0))
     errs = {}
     for dt in (1e-4, 1e-5, 1e-6):
         c = {**cfg, "solver": {**cfg["solver"], "method": "paper", "paper_dt": dt}}
         tp = bumpsim.simulate(bumpsim.load_scene(c))
-        assert tp.status == "t_max" and tp.samples["t"][k] == ref.samples["t"][k]
+        assert tp.status == "t_max" and tp.samples["time"][k] == ref.samples["time"][k]
         errs[dt] = abs(tp.samples["x"][k] - ref.samples["x"][k])
     assert errs[1e-4] > errs[1e-5] > errs[1e-6]
     assert errs[1e-6] < 5e-5
