@@ -199,8 +199,8 @@ def _add_experiment_commands(sub) -> None:
 
     c = sub.add_parser("compare", help="table of the paper's numbers vs ours (Markdown + CSV)")
     c.add_argument("--input", action="append", default=[], metavar="NAME=PATH",
-                   help="validation, damping, energy_budget (a run), gap_sweep, mixed, "
-                        "conventions, clumps (summaries)")
+                   help="validation, damping, energy_budget (a run), energy_loss, gap_sweep, "
+                        "mixed, conventions, clumps (summaries)")
     c.add_argument("-o", "--output", required=True, help="Markdown file")
     c.add_argument("--csv", required=True, help="CSV file")
     c.add_argument("-q", "--quiet", action="store_true")

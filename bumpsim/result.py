@@ -48,6 +48,8 @@ VARIABLES = {
     "collision_vx_after": ("m s-1", "v_x when the primary impact's restitution phase ends"),
     "collision_E_m": ("J", "mechanical energy E_k + E_s + U at the primary collision (eq. 40)"),
     "collision_dE": ("J", "energy dissipated in the primary impact"),
+    "collision_E_s_max": ("J", "peak strain energy E_s from the primary collision until the "
+                               "next one (every time step; DEM only)"),
     "impact_t": ("s", "time of a contact onset (primary or secondary impact)"),
     "impact_x": ("m", "x of the body's centre at the impact"),
     "impact_disc": ("1", "1-based index of the base disc of the impact"),

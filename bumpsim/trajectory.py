@@ -26,6 +26,9 @@ COLLISION_FIELDS = (
     "collision_t", "collision_x", "collision_disc", "collision_angle",
     "collision_vx_before", "collision_vx_after", "collision_E_m", "collision_dE",
 )
+#: the DEM kernels' collision arrays: also the peak strain energy E_s from the primary collision
+#: until the next one (every time step; the rigid solvers have E_s = 0 and do not write it)
+DEM_COLLISION_FIELDS = COLLISION_FIELDS + ("collision_E_s_max",)
 #: names of the per-impact arrays (dimension ``impact``): every contact onset, primary or not
 IMPACT_FIELDS = ("impact_t", "impact_x", "impact_disc", "impact_vn")
 

@@ -122,3 +122,25 @@ def test_too_soft_contact_is_reported():
     assert run().attrs["status_reason"] == ""
 
 
+
+
+def test_peak_strain_energy_is_from_the_kernel_not_the_samples():
+    """collision_E_s_max (issue 14.3, Fig. 10) is the largest E_s of every step from a primary
+    collision to the next: the same for any output_every, never below what the samples see in
+    that interval; the decimated samples miss most of the peaks."""
+    runs = [bumpsim.run({"start": {"vx": 1.0}, "contact": {"damping": 0.9},
+                         "surface": {"count": 60}, "solver": {"output_every": oe}})
+            for oe in (1e-3, 2e-2)]
+    fine, coarse = runs
+    np.testing.assert_array_equal(fine["collision_E_s_max"].values,
+                                  coarse["collision_E_s_max"].values)
+    t_c = np.append(fine["collision_t"].values, np.inf)
+    t, e_s = fine["time"].values, fine["E_s"].values
+    for k in range(fine.sizes["collision"]):
+        inside = (t >= t_c[k]) & (t < t_c[k + 1])
+        if inside.any():
+            assert fine["collision_E_s_max"].values[k] >= e_s[inside].max()
+    # the decimated samples miss most peaks: the coarse samples see less than the kernel
+    late = fine["collision_x"].values - fine.attrs["x_start"] > 0.5
+    assert coarse["E_s"].values[coarse["S"].values > 0.5].max() < \
+        0.5 * fine["collision_E_s_max"].values[late].max()

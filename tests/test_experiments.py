@@ -44,3 +44,36 @@ def test_first_impacts_counted_in_the_direction_of_the_start(event_run):
     ds.attrs["S_stop"] = -0.05   # the same impacts, but an end behind the start
     _, ragged2 = ex.run_metrics(ds)
     np.testing.assert_array_equal(ragged2["first_impacts"], first)
+
+
+def test_per_disc_loss_is_booked_at_the_disc_hit(event_run):
+    """Eq. 39 per base disc (issue 14.3, Fig. 9): the losses add up to E_m(first contact) −
+    E_m(end), the first disc hit is included, and on the rigid model at β = 0.9 (e ≈ 0.0015, no
+    bounce) each disc's loss is its own primary impact's (booked one disc late it would not be:
+    the loss falls along S)."""
+    from bumpsim.api import run
+    from bumpsim.scene import load_scene
+
+    ds = run(load_scene(None, ["solver.method=event", "contact.damping=0.9"]))
+    e_m = ds["collision_E_m"].values
+    e_end = float(ds["E_t"].values[-1] - ds["E_beta"].values[-1])
+    de = ex.per_disc_loss(e_m, e_end)
+    assert len(de) == len(e_m) == 19
+    assert de.sum() == pytest.approx(e_m[0] - e_end, rel=1e-12)
+    np.testing.assert_allclose(de[:-1], ds["collision_dE"].values[:-1], rtol=1e-3)
+    assert np.all(np.diff(de[:-1]) < 0)        # the loss falls with the distance
+    # NaN padding of a summary row is ignored
+    assert np.array_equal(ex.per_disc_loss(np.append(e_m, np.nan), e_end), de)
+
+
+def test_fig9_rows_from_an_energy_loss_summary(tmp_path):
+    from bumpsim.result import write_netcdf
+
+    summ = ex.run_batch(None, ["solver.method=event", "start.vx=0.5"],
+                        [("contact.damping", [0.1, 0.9])], show_progress=False)
+    write_netcdf(summ, tmp_path / "el.nc")
+    rows = {r.id: r for r in ex.compare({"energy_loss": tmp_path / "el.nc"})}
+    assert rows["energy_loss_per_disc_falls"].passed
+    share09 = float(rows["energy_loss_primary_share_beta0.9"].ours)
+    share01 = float(rows["energy_loss_primary_share_beta0.1"].ours)
+    assert share09 > 0.99 and share01 < share09     # rigid e(0.9) ~ 0.0015: no bounces

@@ -247,6 +247,11 @@ def test_batch_summary_metrics_and_concat(tmp_path):
     assert both["L_r"].values[0] == pytest.approx(both["S_gamma_max"].values[0]
                                                   / both["S_stop"].values[0])
     assert both["status"].dtype == np.int8
+    # the two readings of "rests at the trough of the maximum collision angle" (issue 14.2)
+    at, by, lr = (both[k].values for k in ("rests_at_gamma_max", "rests_by_gamma_max", "L_r"))
+    ok = np.isfinite(lr)
+    assert np.array_equal(by[ok] == 1, (at[ok] == 1) | (lr[ok] > 1))
+    assert np.all(by >= at)
 
 
 def test_compare_without_inputs_marks_rows_not_run(tmp_path):

@@ -22,11 +22,12 @@ from .batch import case_name, expand_sweeps, parse_sweep, run_batch
 from .benchmarks import collect_benchmarks
 from .comparison import Check, compare, write_comparison
 from .metrics import (FIRST_DISCS, METRICS, PARAMETER_ATTRS, PARAMETERS, RAGGED, REST_TOL,
-                      STATUS_FLAGS, head_on_angle, run_metrics, run_record, trough_x)
+                      STATUS_FLAGS, head_on_angle, per_disc_loss, run_metrics, run_record,
+                      trough_x)
 from .progress import progress
 from .summary import concat_summaries, summarize, summary_dataset
 
 __all__ = ["parse_sweep", "expand_sweeps", "case_name", "run_batch", "run_metrics", "run_record",
            "summarize", "summary_dataset", "concat_summaries", "compare", "write_comparison",
-           "Check", "collect_benchmarks", "trough_x", "head_on_angle", "progress", "PARAMETERS",
+           "Check", "collect_benchmarks", "trough_x", "head_on_angle", "per_disc_loss", "progress", "PARAMETERS",
            "PARAMETER_ATTRS", "METRICS", "RAGGED", "STATUS_FLAGS", "FIRST_DISCS", "REST_TOL"]

@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .metrics import STATUS_FLAGS
+from .metrics import STATUS_FLAGS, per_disc_loss
 
 
 # --------------------------------------------------------------------------- the paper table
@@ -100,7 +100,7 @@ def compare(inputs: dict) -> list[Check]:
     """The paper-vs-ours table of SPEC §6 from the workflow's outputs.
 
     ``inputs``: name -> path, names ``validation``, ``damping``, ``energy_budget`` (a run file),
-    ``gap_sweep``, ``mixed``, ``conventions``, ``clumps`` (summaries). A missing input gives
+    ``energy_loss``, ``gap_sweep``, ``mixed``, ``conventions``, ``clumps`` (summaries). A missing input gives
     rows marked "not run". Every value is computed from the results.
     """
     from ..result import open_result
@@ -128,8 +128,9 @@ def compare(inputs: dict) -> list[Check]:
         val, v0s = None, [0.3, 0.5, 1.0]
     for v0 in v0s:
         c = Check(f"dem_vs_event_S_stop_v{v0}", "Fig. 7",
-                  f"v0 = {v0}, beta = 0.5: DEM and analytical final distances agree",
-                  "agree", "|dS|/S_event <= 5 %")
+                  f"v0 = {v0}, beta = 0.5: DEM and analytical final distances agree, i.e. "
+                  "both stop in the same trough (a 5 % margin would be under one pitch: "
+                  "5.4 % of S at v0 = 0.5, 10.5 % at 0.3)", "agree", "same rest trough")
         c2 = Check(f"dem_vs_event_vx_v{v0}", "Fig. 7",
                    f"v0 = {v0}: DEM and analytical v_x(S) curves agree", "agree",
                    "RMS(dv_x)/v0 <= 10 %")
@@ -139,10 +140,13 @@ def compare(inputs: dict) -> list[Check]:
             d, e = _select(val, method="dem", v0=v0), _select(val, method="event", v0=v0)
             if d.sizes["run"] and e.sizes["run"]:
                 sd, se = float(d["S_stop"].values[0]), float(e["S_stop"].values[0])
-                rel = abs(sd - se) / abs(se)
-                c.set(f"DEM {_fmt(sd, 4)} m, event {_fmt(se, 4)} m ({100 * rel:.1f} %)",
-                      rel <= 0.05)
+                kd, ke = int(d["rest_trough"].values[0]), int(e["rest_trough"].values[0])
                 rd = open_result(_run_path(inputs["validation"], str(d["case"].values[0])))
+                pitch = float(np.median(np.diff(rd["base_x"].values)))
+                c.set(f"DEM trough {kd} ({_fmt(sd, 4)} m), event {ke} ({_fmt(se, 4)} m): "
+                      f"dS = {100 * abs(sd - se) / abs(se):.1f} % = "
+                      f"{abs(sd - se) / pitch:.2f} pitch (one pitch = "
+                      f"{100 * pitch / abs(se):.1f} % of S_event)", kd == ke)
                 re_ = open_result(_run_path(inputs["validation"], str(e["case"].values[0])))
                 rms = _vx_rms(rd, re_) / v0
                 c2.set(f"{100 * rms:.1f} %", rms <= 0.10)
@@ -163,20 +167,57 @@ def compare(inputs: dict) -> list[Check]:
                 if np.isfinite(k):
                     c.set(f"{int(k)} collision(s), {int(k) - 1} bounce(s)", int(k) == n_coll)
         rows.append(c)
+    # Fig. 9: energy lost per base disc (eq. 39, with ΔE_1) and at the primary collisions -----
+    el = get.get("energy_loss")
+    c9 = [Check("energy_loss_per_disc_falls", "Fig. 9", "v0 = 0.5: the energy lost per base disc "
+                "(eq. 39, DeltaE_1 included; the disc the body comes to rest on left out) "
+                "falls with the distance, for every beta",
+                "falls", "Spearman rho(S, DeltaE_j) < 0 for every beta"),
+          Check("energy_loss_primary_share_beta0.9", "Fig. 9", "beta = 0.9: the primary "
+                "collision's loss is nearly the whole loss per base disc", "~1",
+                "sum dE_primary / sum DeltaE_j >= 0.9"),
+          Check("energy_loss_primary_share_beta0.1", "Fig. 9", "beta = 0.1: the primary "
+                "collision takes only a part of the loss per base disc", "< 1",
+                "sum dE_primary / sum DeltaE_j < 0.9")]
+    if el is not None and el.sizes["run"]:
+        rhos, shares = {}, {}
+        for i in range(el.sizes["run"]):
+            n_c = int(el["row_size_collision"].values[i])
+            beta = round(float(el["beta"].values[i]), 6)
+            # every disc passed: the last one hit, where the body rocks to rest, is left out
+            de_j = per_disc_loss(el["collision_E_m"].values[i, :n_c],
+                                 float(el["E_m_end"].values[i]))[:-1]
+            rhos[beta] = _spearman(el["collision_S"].values[i, :n_c - 1], de_j)
+            shares[beta] = float(np.sum(el["collision_dE"].values[i, :n_c - 1]) / np.sum(de_j))
+        bs = sorted(rhos)
+        c9[0].set(", ".join(f"beta {b:g}: {_fmt(rhos[b], 2)}" for b in bs),
+                  all(np.isfinite(rhos[b]) and rhos[b] < 0 for b in bs))
+        note = "all beta: " + ", ".join(f"{b:g}: {_fmt(shares[b], 2)}" for b in bs)
+        for c, b, ok in ((c9[1], 0.9, lambda v: v >= 0.9), (c9[2], 0.1, lambda v: v < 0.9)):
+            if b in shares:
+                c.set(_fmt(shares[b], 3), ok(shares[b]), note)
+    rows += c9
     # Fig. 10 ---------------------------------------------------------------------------------
     c1 = Check("strain_energy_after_0.5m", "Fig. 10", "v0 = 1.0, beta = 0.9: strain energy ~0 "
-               "after S = 0.5 m", "~0", "max E_s(S > 0.5 m) <= 1 % of E_t(0)")
+               "after S = 0.5 m (peak E_s of the impacts on the base discs first hit beyond "
+               "S = 0.5 m, every time step: collision_E_s_max)", "~0",
+               "peak E_s <= 1 % of E_t(0)")
     c2 = Check("total_energy_constant", "Fig. 10", "E_t constant", "constant",
                "max|E_t - E_t(0)|/E_t(0) <= 1e-3")
     if "energy_budget" in get:
         eb = get["energy_budget"]
         e0 = float(eb["E_t"].values[0])
-        late = eb["E_s"].values[eb["S"].values > 0.5]
-        frac = float(late.max() / e0) if len(late) else 0.0
-        early = eb["E_s"].values[eb["S"].values <= 0.5]
-        c1.set(f"{100 * frac:.3g} %", frac <= 0.01,
-               f"max for S <= 0.5 m: {100 * early.max() / e0:.3g} %; mean for S > 0.5 m: "
-               f"{100 * (late.mean() if len(late) else 0) / e0:.2g} % (E_s peaks at impacts)")
+        if "collision_E_s_max" in eb:
+            peak = eb["collision_E_s_max"].values
+            s_c = eb["collision_x"].values - float(eb.attrs["x_start"])
+            late, early = peak[s_c > 0.5], peak[s_c <= 0.5]
+            frac = float(late.max() / e0) if len(late) else 0.0
+            c1.set(f"{100 * frac:.3g} %", frac <= 0.01,
+                   f"peak before 0.5 m: {100 * (early.max() if len(early) else 0) / e0:.3g} %; "
+                   f"{len(late)} discs hit beyond 0.5 m; from the kernel, independent of "
+                   "output_every")
+        else:
+            c1.set("n/a (no collision_E_s_max: not a DEM run of this version)", False)
         res = float(eb.attrs["energy_residual"])
         c2.set(f"{res:.2g}", res <= 1e-3)
     rows += [c1, c2]
@@ -248,8 +289,14 @@ def compare(inputs: dict) -> list[Check]:
               Check(f"{tag}_Lr1_fraction", "Fig. 19", f"gap reading {reading}: fraction of "
                     "surfaces stopping at the trough of the maximum collision angle (L_r = 1)",
                     "0.65", "+-0.10"),
+              Check(f"{tag}_Lr_ge1_fraction", "Fig. 19", f"gap reading {reading}: fraction of "
+                    "surfaces stopping at or before the trough of the maximum collision angle "
+                    "(L_r >= 1; the reading of 'rest at the trough of gamma_max' that includes "
+                    "bodies sent back from beyond it)", "0.65", "+-0.10"),
               Check(f"{tag}_Lr_uniform", "Fig. 19", f"gap reading {reading}: the other L_r "
-                    "spread evenly over 0 ... 0.9", "even", "KS test vs U(0, 1): p >= 0.05")]
+                    "spread evenly over 0 ... 0.9 (runs with 0 <= L_r < 1 not at the trough; "
+                    "those outside [0, 1] reported beside)", "even",
+                    "KS test vs U(0, 0.9): p >= 0.05")]
         if n:
             st = sub["status"].values
             bad = int(np.sum(st != STATUS_FLAGS["rest"]))
@@ -274,16 +321,25 @@ def compare(inputs: dict) -> list[Check]:
             frac = float(np.mean(at[ok])) if ok.any() else np.nan
             cr[4].set(f"{_fmt(frac)} ({int(np.nansum(at))} of {int(ok.sum())})",
                       np.isfinite(frac) and abs(frac - 0.65) <= 0.10)
+            by = sub["rests_by_gamma_max"].values
+            frac1 = float(np.mean(by[ok])) if ok.any() else np.nan
+            cr[5].set(f"{_fmt(frac1)} ({int(np.nansum(by[ok]))} of {int(ok.sum())}; "
+                      f"L_r > 1: {int(np.nansum(by[ok]) - np.nansum(at[ok]))})",
+                      np.isfinite(frac1) and abs(frac1 - 0.65) <= 0.10)
             lr = sub["L_r"].values
-            rest = lr[np.isfinite(lr) & (at == 0)]
-            rest = rest[(rest >= 0) & (rest <= 1)]
+            other = lr[np.isfinite(lr) & (at == 0)]
+            rest = other[(other >= 0) & (other < 1)]
+            beside = (f"outside [0, 1]: {int(np.sum(other < 0))} with L_r < 0, "
+                      f"{int(np.sum(other > 1))} with L_r > 1; "
+                      f"{int(np.sum(rest > 0.9))} in (0.9, 1)")
             if len(rest) >= 5:
                 from scipy.stats import kstest
 
-                p = float(kstest(rest, "uniform").pvalue)
-                cr[5].set(f"p = {_fmt(p)} (n = {len(rest)})", p >= 0.05)
+                p = float(kstest(rest, "uniform", args=(0.0, 0.9)).pvalue)
+                cr[6].set(f"p = {_fmt(p)} (n = {len(rest)}); {beside}", p >= 0.05)
             else:
-                cr[5].set(f"only {len(rest)} runs with L_r in [0, 1) (needs 5)", False)
+                cr[6].set(f"only {len(rest)} runs with L_r in [0, 1) (needs 5); {beside}",
+                          False)
         rows += cr
     # convention study: which combination reproduces the paper --------------------------------
     cv = get.get("conventions")

@@ -74,7 +74,10 @@ METRICS = {
     "S_gamma_max": ("m", "displacement of the trough of the maximum collision angle (eq. 45)"),
     "L_r": ("1", "normalised distance L_r = S_gamma_max / S_stop (eq. 45)"),
     "rests_at_gamma_max": ("1", "1 if the body rests in the trough of the maximum collision "
-                                "angle (|S_stop - S_gamma_max| < 5 mm)"),
+                                "angle (|S_stop - S_gamma_max| < 5 mm): L_r = 1"),
+    "rests_by_gamma_max": ("1", "1 if the body rests in the trough of the maximum collision "
+                                "angle or short of it, on its side of the start: L_r >= 1"),
+    "E_m_end": ("J", "mechanical energy E_k + E_s + U at the end of the run (eq. 40)"),
     "dE_k": ("J", "energy dissipated in the k-th primary collision (k = collision_index)"),
     "E_dissipated_k": ("J", "cumulative energy dissipated up to the end of the k-th primary "
                             "collision"),
@@ -147,6 +150,18 @@ def trough_x(base_x: np.ndarray, base_r: np.ndarray, body_radius: float, disc: i
     return float(xs.min())
 
 
+def per_disc_loss(collision_E_m, E_m_end: float) -> np.ndarray:
+    """Energy dissipated at each base disc hit (eq. 39), ``ΔE_j = E_m,j − E_m,j+1``: E_m at the
+    first contact with disc j minus E_m at the first contact with the next disc hit (for the
+    last one: E_m at the end of the run), so the loss of all of disc j's impacts (primary and
+    bounces) is booked at disc j, beside its primary-collision loss, and ΔE_1 (the first disc
+    hit) is included. Eq. 39 with E_m read at first contacts books the same numbers one disc
+    later and has no ΔE_1 (docs/workflow.md)."""
+    e_m = np.asarray(collision_E_m, dtype=np.float64)
+    e_m = e_m[np.isfinite(e_m)]
+    return e_m - np.append(e_m[1:], E_m_end)
+
+
 def _scene_value(config: dict, dotted: str):
     node = config
     for part in dotted.split("."):
@@ -199,14 +214,19 @@ def run_metrics(ds: xr.Dataset, collision_index: int = 15, config: dict | None =
         discs_passed=(k_rest - start + 1) if s_stop >= 0 else (start - k_rest),
         n_collisions=n_c, n_impacts=ds.sizes.get("impact", 0),
         energy_residual=float(a["energy_residual"]), E_0=float(e_t[0]),
-        E_dissipated=float(ds["E_beta"].values[-1]), t_end=float(time_seconds(ds)[-1]),
+        E_dissipated=float(ds["E_beta"].values[-1]),
+        E_m_end=float(e_t[-1] - ds["E_beta"].values[-1]), t_end=float(time_seconds(ds)[-1]),
         wall_seconds=float(a["wall_seconds"]), steps=int(a["steps"]),
     )
     if n_c:
         i = int(np.argmax(head))
         m.update(mean_collision_angle=float(head.mean()), max_collision_angle=float(head[i]),
                  S_gamma_max=float(troughs[i]))
-        m["rests_at_gamma_max"] = float(abs(s_stop - troughs[i]) < REST_TOL)
+        at = abs(s_stop - troughs[i]) < REST_TOL
+        m["rests_at_gamma_max"] = float(at)
+        # L_r >= 1: at the trough, or short of it (|S_stop| < |S_gamma_max|, same side)
+        m["rests_by_gamma_max"] = float(at or (s_stop * troughs[i] >= 0
+                                               and abs(s_stop) < abs(troughs[i])))
         if abs(s_stop) > REST_TOL:
             m["L_r"] = float(troughs[i] / s_stop)
     if n_c >= collision_index:

@@ -113,13 +113,19 @@ def fig_lr(inputs):
         probs = np.concatenate(([np.sum(other < 0)], counts, [np.sum(at & ok)],
                                 [np.sum(other >= 1)])) / max(n, 1)
         pos = np.arange(len(probs)) + (i - (len(readings) - 1) / 2) * width
-        ax.bar(pos, probs, width=width, label=f"{READ_LABEL.get(reading, reading)} (n = {n})")
+        ge1 = float(np.sum(sub["rests_by_gamma_max"].values[ok] == 1)) / max(n, 1)
+        ax.bar(pos, probs, width=width,
+               label=f"{READ_LABEL.get(reading, reading)} (n = {n}): L_r = 1 {probs[-2]:.0%}, "
+                     f"L_r ≥ 1 {ge1:.0%}")
     tenths = [f"{a:.1f}–{b:.1f}" for a, b in zip(edges[:-1], edges[1:])]
     labels = (["< 0\n(other side\nof start)"] + tenths
               + ["1 (rest at\nγ max)", "> 1\n(thrown\nback)"])
     ax.set_xticks(np.arange(len(labels)))
     ax.set_xticklabels(labels, rotation=0, fontsize=7)
     ax.axhline(0.65, color="k", ls=":", lw=1, label="paper: ~65 % at L_r = 1")
+    ax.text(0.01, 0.97, "L_r = 1: rest in the trough of the largest collision angle (5 mm);\n"
+            "L_r ≥ 1: rest there or short of it (= bins '1' + '> 1')",
+            transform=ax.transAxes, va="top", fontsize=7)
     ax.set_xlabel(r"normalised distance $L_r = S_{\gamma,max}/S_{stop}$ (eq. 45)")
     ax.set_ylabel("probability")
     ax.set_title(f"Fig. 19 — L_r over {ds.sizes['run'] // max(len(readings), 1)} mixed surfaces "

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..experiments.metrics import per_disc_loss
 from .common import colours, figure, plt, scene_of, split
 
 LABEL = {"dem": "DEM", "event": "analytical (event)", "paper": "analytical (paper's algorithm)"}
@@ -79,10 +80,11 @@ def fig_energy_loss(inputs):
         s = ds["collision_x"].values - ds.attrs["x_start"]
         ax.plot(s, ds["collision_dE"], "o", ms=3.5, color=c,
                 label=r"primary collision, $\beta_n$" + f" = {beta:g}")
-        e_m = ds["collision_E_m"].values
-        if len(e_m) > 1:  # eq. 39: dE_j = -(E_m,j - E_m,j-1), at base disc j
-            ax.plot(s[1:], -np.diff(e_m), "-", lw=1.0, color=c)
-    ax.plot([], [], "k-", lw=1.0, label=r"per base disc, eq. 39: $-(E_{m,j}-E_{m,j-1})$")
+        if len(s):  # eq. 39 booked at the disc where it is lost, ΔE_1 included
+            e_end = float(ds["E_t"].values[-1] - ds["E_beta"].values[-1])
+            ax.plot(s, per_disc_loss(ds["collision_E_m"].values, e_end), "-", lw=1.0, color=c)
+    ax.plot([], [], "k-", lw=1.0, label=r"per base disc, eq. 39: $E_{m,j}-E_{m,j+1}$, "
+                                         r"from $\Delta E_1$")
     ax.set_xlabel("distance S (m)")
     ax.set_ylabel(r"energy loss $\Delta E$ (J)")
     ax.set_title(r"Fig. 9 — energy loss at the primary collision ($v_x^0$ = 0.5 m/s)")

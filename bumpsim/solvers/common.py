@@ -23,7 +23,7 @@ import numpy as np
 _JIT = dict(cache=True, error_model="numpy")
 
 N_SAMPLE = 13   # t x y vx vy omega theta E_k E_s U E_beta Fx Fy
-N_COLL = 8      # t x disc angle vx_before vx_after E_m dE
+N_COLL = 9      # t x disc angle vx_before vx_after E_m dE E_s_max
 N_IMPACT = 4    # t x disc vn
 
 #: a run whose energy ledger ``E_k + E_s + U + E_β`` grows by more than this fraction of the
@@ -109,6 +109,15 @@ def open_collision(colls, n_c, t, x, disc, angle, vx_before, e_m, e_beta):
     colls[n_c, 4] = vx_before
     colls[n_c, 6] = e_m
     colls[n_c, 7] = e_beta
+
+
+@numba.njit(**_JIT)
+def peak_strain(colls, n_c, e_s):
+    """Column 8 of the latest primary collision: the largest strain energy ``E_s`` of any step
+    from its first contact until the next primary collision (called every step, so it does not
+    depend on the output interval; issue 14.3, Fig. 10)."""
+    if n_c > 0 and e_s > colls[n_c - 1, 8]:
+        colls[n_c - 1, 8] = e_s
 
 
 @numba.njit(**_JIT)

@@ -45,7 +45,7 @@ import numpy as np
 from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
 from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
 from .common import (ENERGY_GROWTH_TOL, N_COLL, N_IMPACT, N_SAMPLE, below_crests,
-                     close_collision, closing_kick, contact_buffers, gravity_terms, growth_limit, grown, move_pointer, open_collision,
+                     close_collision, closing_kick, contact_buffers, gravity_terms, growth_limit, grown, move_pointer, open_collision, peak_strain,
                      potential, record_impact, rest_clock, write_sample)
 
 MAX_CONTACTS = 64
@@ -428,6 +428,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                 pend_clump = j
                 pend_seen_out = False
                 n_c += 1
+        peak_strain(colls, n_c, e_s)
         # end of the pending impact's impulsive phase (its deepest pair with that clump)
         if pend >= 0:
             kbest = -1

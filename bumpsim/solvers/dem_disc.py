@@ -57,7 +57,7 @@ from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, st
 from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
 from .common import (ENERGY_GROWTH_TOL, N_COLL, N_IMPACT, N_SAMPLE, below_crests, capacity,
                      close_collision, closing_kick, contact_buffers, gravity_terms, grow,
-                     growth_limit, grown, move_pointer, open_collision, potential, record_impact, rest_clock,
+                     growth_limit, grown, move_pointer, open_collision, peak_strain, potential, record_impact, rest_clock,
                      write_sample)
 
 MAX_CONTACTS = 8
@@ -361,6 +361,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
                 for k in range(nc):
                     prev_idx[k] = idx[k]
                 n_prev = nc
+            peak_strain(colls, n_c, e_s)
             # end of the pending impact's impulsive phase: restitution over (δ̇ back to >= 0)
             # or contact lost
             if pend >= 0:

@@ -15,7 +15,7 @@ import numpy as np
 
 from ..contact import DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES, hertz_coefficient
 from ..errors import SceneError
-from ..trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS, STATUS_NAMES,
+from ..trajectory import (DEM_COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS, STATUS_NAMES,
                           UNSTABLE, Trajectory)
 from . import setup
 from .dem_body import run_clump
@@ -62,7 +62,7 @@ def _trajectory(scene, out, wall, dt, dt_stable, max_impacts, extra=None) -> Tra
         attrs["notes"] = "; ".join([*scene.notes, note])
     return Trajectory(
         samples={name: samples[:n_s, k].copy() for k, name in enumerate(SAMPLE_FIELDS)},
-        collisions={name: colls[:n_c, k].copy() for k, name in enumerate(COLLISION_FIELDS)},
+        collisions={name: colls[:n_c, k].copy() for k, name in enumerate(DEM_COLLISION_FIELDS)},
         impacts={name: impacts[:n_i, k].copy() for k, name in enumerate(IMPACT_FIELDS)},
         status=STATUS_NAMES[int(status)], steps=int(steps), wall_seconds=wall,
         extra_attrs=attrs)

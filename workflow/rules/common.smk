@@ -316,7 +316,7 @@ def enabled_figures() -> list:
 
 
 def compare_inputs() -> dict:
-    out = {exp: summary(exp) for exp in SUMMARIZED if ENABLED.get(exp) and exp != "energy_loss"}
+    out = {exp: summary(exp) for exp in SUMMARIZED if ENABLED.get(exp)}
     if ENABLED.get("energy_budget"):
         out["energy_budget"] = runs("energy_budget")[0]
     return out
