@@ -99,16 +99,16 @@ def machine() -> dict:
 
 
 def write_json(obj, name):
-    RESULTS.mkdir(parents=True, exist_ok=True)
-    path = RESULTS / name
-    path.write_text(json.dumps(obj, indent=2, default=float) + "\n")
-    return path
+    return write_text(json.dumps(obj, indent=2, default=float) + "\n", name)
 
 
 def write_text(text, name):
-    RESULTS.mkdir(parents=True, exist_ok=True)
+    """Write ``bench/results/<name>`` atomically (``bumpsim.result.atomic_output``)."""
+    from bumpsim.result import atomic_output
+
     path = RESULTS / name
-    path.write_text(text)
+    with atomic_output(path) as tmp:
+        Path(tmp).write_text(text)
     return path
 
 
