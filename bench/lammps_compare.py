@@ -337,25 +337,25 @@ def plot(res, png):
         for code, mk in (("bumpsim", "o"), ("lammps", "s")):
             rs = sorted((r for r in case["rows"] if r["code"] == code), key=lambda r: r["dt"])
             lab = f"{code}, v0 = {case['v0']}"
-            axs[0, 0].loglog([r["time_kernel"] for r in rs], [r["rms_vx"] for r in rs],
+            axs[0, 0].loglog([r["cpu_kernel"] for r in rs], [r["rms_vx"] for r in rs],
                              mk + "-", color=c, label=lab + " (kernel / loop)")
-            axs[0, 0].loglog([r["time_process"] for r in rs], [r["rms_vx"] for r in rs],
+            axs[0, 0].loglog([r["cpu_process"] for r in rs], [r["rms_vx"] for r in rs],
                              mk + ":", color=c, mfc="none", label=lab + " (process)")
             axs[0, 1].loglog([r["dt"] for r in rs], [r["rms_vx"] for r in rs], mk + "-",
                              color=c, label=lab)
-            axs[1, 0].semilogx([r["dt"] for r in rs], [r["rest_trough"] for r in rs],
-                               mk + "-", color=c, label=lab)
-        axs[1, 0].axhline(case["ref_rest_trough"], color=c, lw=0.8, ls="--")
+            axs[1, 0].semilogx([r["dt"] for r in rs],
+                               [r["rest_trough"] - case["ref_rest_trough"] + (0.04 if code ==
+                                "lammps" else 0.0) for r in rs], mk + "-", color=c, label=lab)
     d = np.array([1e-6, 1e-4])
     axs[0, 1].loglog(d, 3e-5 * (d / 1e-5), "k--", lw=0.8, label="order 1")
     axs[0, 1].loglog(d, 3e-6 * (d / 1e-5) ** 2, "k-.", lw=0.8, label="order 2")
-    axs[0, 0].set(xlabel="run time (s)", ylabel="RMS Δv_x(S) (m/s)",
-                  title="work–precision (solid: kernel / loop; dotted: whole process)")
+    axs[0, 0].set(xlabel="CPU time (s)", ylabel="RMS Δv_x(S) (m/s)",
+                  title="work–precision, CPU (solid: kernel / loop; dotted: process)")
     axs[0, 0].legend(fontsize=6)
     axs[0, 1].set(xlabel="Δt (s)", ylabel="RMS Δv_x(S) (m/s)", title="convergence")
     axs[0, 1].legend(fontsize=7)
-    axs[1, 0].set(xlabel="Δt (s)", ylabel="rest trough k (between discs k, k+1)",
-                  title="rest trough (dashed: converged)")
+    axs[1, 0].set(xlabel="Δt (s)", ylabel="rest trough − converged rest trough",
+                  title="rest trough (converged: v0 0.5 → 15, v0 1.0 → 28)", ylim=(-0.5, 1.5))
     axs[1, 0].legend(fontsize=7)
     # v_x(S) over the last crests, v0 = 1.0, Δt = 1e-5 s: LAMMPS passes one crest more
     ax = axs[1, 1]

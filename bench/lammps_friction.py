@@ -17,12 +17,15 @@ Cases (body-mass damping, full dashpot, β = 0.5, β_s = 0, G = 100 GPa, the val
 LAMMPS (``bench/_lammps.py`` has the mapping): ``dmt E e ν 0`` (Hertz with zero cohesion, so
 that the Coulomb bound is μ F_n^h as SPEC §9.2: with ``hertz/material`` LAMMPS bounds by
 μ |F_n^h + F_n^d|), ``tangential mindlin/force NULL 0 μ`` (k_t = 8 G_eff a, PFC's Hertz k_s),
-rolling and twisting off, ``fix nve/sphere disc``, at Δt = ``DT_LAMMPS`` (LAMMPS' half-step
-dashpot is first order: the frictionless comparison scene changes trough at Δt = 1e-5 s, so the
-check uses a finer Δt, and a second Δt to show the answer is converged). Variants that show what
-LAMMPS' own definitions change: ``mindlin`` (the displacement kept, times the current k_t) and
-``hertz/material`` (the bound on |F_n^h + F_n^d|); and β ± 1 % (the rest trough of some cases
-sits on a threshold, SPEC §9.2).
+rolling and twisting off, ``fix nve/sphere disc``, at Δt = ``DT_LAMMPS`` = 2e-6 s and
+``DT_CHECK`` = 5e-6 s, and at ``DT_FINE`` = 1e-6 s where those two disagree on the rest trough
+(LAMMPS' half-step dashpot is first order: the frictionless comparison scene at v0 = 1.0 rests
+one trough too far for every Δt ≥ 2e-6 s, lammps_wp.md); on the slope v̄ at the two Δt and
+their first-order (Richardson) extrapolation. Variants, at ``DT_CHECK`` (compare them with the
+main model at the same Δt), that show what LAMMPS' own definitions change: ``mindlin`` (the
+displacement kept, times the current k_t) and ``hertz/material`` (the bound on
+|F_n^h + F_n^d|); with ``--sensitivity`` also β ± 1 % (the rest trough of some cases sits on a
+threshold, SPEC §9.2). The validation cases use 60 base discs (the body stops within 3.5 m).
 
 bumpsim side: run with ``contact.friction``, ``contact.shear_damping`` and ``surface.slope``
 when this bumpsim has them (``bumpsim.load_scene`` accepts the keys), else reported as "bumpsim
@@ -43,18 +46,19 @@ from lammps_compare import rms_first_passage, time_name
 
 DT_LAMMPS = 2e-6
 DT_CHECK = 5e-6
+DT_FINE = 1e-6
 TRACE_EVERY = 1e-4
 STORE_EVERY = 2e-3
 T_MAX = 60.0
 SLOPE_DEG = 4.0
-SLOPE_COUNT = 400
-SLOPE_T_MAX = 25.0
-SLOPE_TRANSIENT = 10.0
+SLOPE_COUNT = 260
+SLOPE_T_MAX = 20.0
+SLOPE_TRANSIENT = 8.0
 V0S = (0.5, 1.0)
 MUS = (0.1, 0.5)
 
 
-def base_cfg(v0, mu=0.0, slope=0.0, beta=0.5, count=200, dt=None, t_max=T_MAX,
+def base_cfg(v0, mu=0.0, slope=0.0, beta=0.5, count=60, dt=None, t_max=T_MAX,
              output_every=TRACE_EVERY):
     """The bumpsim scene of a case (the friction and slope keys only when non-zero, so that a
     bumpsim without them can still build the frictionless horizontal scene)."""
@@ -210,7 +214,19 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--lammps-only", action="store_true")
     ap.add_argument("--no-variants", action="store_true", help="skip the LAMMPS variants")
+    ap.add_argument("--sensitivity", action="store_true", help="also β ± 1 % (LAMMPS)")
+    ap.add_argument("--report-only", action="store_true",
+                    help="rewrite the table and figure from the result files")
     a = ap.parse_args()
+    if a.report_only:
+        import json
+
+        res = json.loads((RESULTS / "lammps_friction.json").read_text())
+        with np.load(RESULTS / "lammps_friction_traces.npz") as z:
+            store = {k: z[k] for k in z.files}
+        write_report(res)
+        plot(res, store)
+        return
     lmp = _lammps.find_lmp()
     missing = {"friction": bumpsim_has({"contact": {"friction": 0.1}}),
                "shear_damping": bumpsim_has({"contact": {"shear_damping": 0.0}}),
@@ -224,13 +240,16 @@ def main():
         rows = []
         main_rec, r, sc = lammps_case(c, lmp, DT_LAMMPS)
         rows.append(main_rec)
-        rows.append(lammps_case(c, lmp, DT_CHECK)[0])
+        check = lammps_case(c, lmp, DT_CHECK)[0]
+        rows.append(check)
+        if c["kind"] == "validation" and check["rest_trough"] != main_rec["rest_trough"]:
+            rows.append(lammps_case(c, lmp, DT_FINE)[0])      # not converged at DT_LAMMPS?
         if not a.no_variants and c["mu"] > 0:
-            rows.append(lammps_case(c, lmp, DT_LAMMPS, tangential="mindlin")[0])
-            rows.append(lammps_case(c, lmp, DT_LAMMPS, bound="total")[0])
-            if c["kind"] == "validation":
+            rows.append(lammps_case(c, lmp, DT_CHECK, tangential="mindlin")[0])
+            rows.append(lammps_case(c, lmp, DT_CHECK, bound="total")[0])
+            if a.sensitivity and c["kind"] == "validation":
                 for beta in (0.495, 0.505):
-                    rows.append(lammps_case(c, lmp, DT_LAMMPS, beta=beta)[0])
+                    rows.append(lammps_case(c, lmp, DT_CHECK, beta=beta)[0])
         k = max(1, int(round(STORE_EVERY / TRACE_EVERY)))
         key = c["name"].replace(" ", "_").replace("=", "")
         store[f"{key}__t"] = r["t"][::k]
@@ -297,6 +316,16 @@ def write_report(res):
                     if r["code"] == "lammps" else "bumpsim")
             rows.append((c["name"], what, f"{r['dt']:.0e}" if isinstance(r["dt"], float)
                          else r["dt"], _row_text(r), f"{r.get('spin_max', float('nan')):.3g}"))
+        if c["kind"] == "slope":
+            main = [r for r in c["rows"] if r["code"] == "lammps" and r["beta"] == 0.5
+                    and r["tangential"] == "mindlin/force" and r["bound"] == "elastic"]
+            by_dt = {r["dt"]: r["v_mean"] for r in main}
+            if res["dt_lammps"] in by_dt and res["dt_check"] in by_dt:
+                v1, v2 = by_dt[res["dt_lammps"]], by_dt[res["dt_check"]]
+                ratio = res["dt_check"] / res["dt_lammps"]
+                c["v_mean_lammps_extrapolated"] = v1 + (v1 - v2) / (ratio - 1.0)
+                rows.append((c["name"], "LAMMPS, first-order extrapolation Δt → 0", "0",
+                             f"v̄ = {c['v_mean_lammps_extrapolated']:.4f} m/s", ""))
         if isinstance(c.get("bumpsim"), str) and c["bumpsim"] != "run":
             rows.append((c["name"], "bumpsim", "", c["bumpsim"], ""))
     out.append(md_table(["case", "code / variant", "Δt (s)", "result", "max |ω| (rad/s)"],
