@@ -280,8 +280,13 @@ def main():
                             {"S": r["x"] - sc.x0, "vx": r["vx"]})
             entry["bumpsim"] = "run"
         res["cases"].append(entry)
-        write_json(res, "lammps_friction.json")
+        write_all(res, store)          # after every case: a long run leaves usable results
+
+
+def write_all(res, store):
     from bumpsim.result import atomic_output
+
+    write_json(res, "lammps_friction.json")
     with atomic_output(RESULTS / "lammps_friction_traces.npz") as tmp:
         with open(tmp, "wb") as fh:
             np.savez_compressed(fh, **store)
@@ -341,6 +346,8 @@ def plot(res, store):
 
     cs = res["cases"]
     fig, axs = plt.subplots(2, 3, figsize=(14, 7.5))
+    for ax in axs.flat[len(cs):]:
+        ax.set_visible(False)
     for ax, c in zip(axs.flat, cs):
         key = c["name"].replace(" ", "_").replace("=", "")
         ax.plot(store[f"{key}__S"], store[f"{key}__vx"], "m-", lw=0.8, label="LAMMPS v_x")
