@@ -8,8 +8,9 @@ Mapping of a bumpsim scene to LAMMPS 29 Sep 2021 (Debian's ``lammps``), term by 
 - Hertz: ``hertz/material E e ν`` gives ``F = 4/3 E_eff √R_eff δ^{3/2}`` with
   ``E_eff = E/(2(1−ν²))`` for two equal materials and ``R_eff = r r_j/(r + r_j)``; bumpsim's
   ``K = 4/3 E* √R*`` with ``E* = G/(1−ν)`` (SPEC §2) is the same law for ``E = 2G(1+ν)``.
-  ``dmt E e ν 0`` (zero cohesion) is the same normal force; it differs only in the normal force
-  its Coulomb bound uses (below).
+  ``jkr E e ν 0`` (zero cohesion, with an explicit pair ``cutoff`` r + r_j) is the same normal
+  force (1e-12 m apart over a run, measured); it differs only in the normal force its Coulomb
+  bound uses (below).
 - Dashpot: ``damping tsuji`` is ``F_d = α √(m_eff k_n a) δ̇`` with ``k_n a = K δ^{1/2}`` (the
   secant stiffness); bumpsim's ``2β √(m_c k) δ̇`` with ``k = 1.5 K δ^{1/2}`` (tangent) or
   ``K δ^{1/2}`` (secant) is the same force for ``α = 2β√1.5`` or ``α = 2β``. LAMMPS takes a
@@ -88,7 +89,7 @@ def mapping(scene, *, friction=0.0, shear_damping=0.0, tangential="mindlin/force
 
     ``friction`` μ, ``shear_damping`` β_s (SPEC §9.2); ``tangential``: ``mindlin/force`` or
     ``mindlin``; ``bound``: ``elastic`` (Coulomb bound μ F_n^h as SPEC §9.2 and PFC, through
-    ``dmt`` with zero cohesion) or ``total`` (μ |F_n^h + F_n^d|, LAMMPS' ``hertz/material``).
+    ``jkr`` with zero cohesion) or ``total`` (μ |F_n^h + F_n^d|, LAMMPS' ``hertz/material``).
     """
     c = scene.contact
     if c["law"] != "hertz":
@@ -99,10 +100,15 @@ def mapping(scene, *, friction=0.0, shear_damping=0.0, tangential="mindlin/force
     cor = tsuji_cor(alpha)
     E = 2.0 * G * (1.0 + nu)
     limit = c["dashpot"] == "no_tension"
+    extra = "damping tsuji" + (" limit_damping" if limit else "")
     if friction > 0.0 and bound == "elastic":
+        # JKR with zero cohesion: the Hertz force, and a bound on the elastic force only. (DMT
+        # would be the natural choice, but in this LAMMPS version its bound reads an
+        # uninitialised cohesion: results change from run to run — measured; docs §6.4.)
         if limit:
-            raise ValueError("LAMMPS' dmt model cannot limit_damping (dashpot: no_tension)")
-        normal = f"dmt {E!r} {cor!r} {nu!r} 0.0"
+            raise ValueError("LAMMPS' jkr model cannot limit_damping (dashpot: no_tension)")
+        normal = f"jkr {E!r} {cor!r} {nu!r} 0.0"
+        extra += f" cutoff {float(scene.body_radius + scene.base_r[0])!r}"
     elif bound in ("elastic", "total"):
         normal = f"hertz/material {E!r} {cor!r} {nu!r}"
     else:
@@ -114,7 +120,6 @@ def mapping(scene, *, friction=0.0, shear_damping=0.0, tangential="mindlin/force
         tang = f"{tangential} NULL {xgt!r} {float(friction)!r}"
     else:
         tang = "linear_nohistory 0.0 0.0"
-    extra = "damping tsuji" + (" limit_damping" if limit else "")
     return {"normal": normal, "tangential": tang, "extra": extra,
             "freeze": int(c["damping_mass"] == "body"), "E": E, "nu": nu, "alpha": alpha,
             "cor": cor}

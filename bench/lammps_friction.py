@@ -14,9 +14,10 @@ Cases (body-mass damping, full dashpot, β = 0.5, β_s = 0, G = 100 GPa, the val
   ``SLOPE_TRANSIENT`` s; its steadiness is the difference between the v̄ of the window's two
   halves.
 
-LAMMPS (``bench/_lammps.py`` has the mapping): ``dmt E e ν 0`` (Hertz with zero cohesion, so
-that the Coulomb bound is μ F_n^h as SPEC §9.2: with ``hertz/material`` LAMMPS bounds by
-μ |F_n^h + F_n^d|), ``tangential mindlin/force NULL 0 μ`` (k_t = 8 G_eff a, PFC's Hertz k_s),
+LAMMPS (``bench/_lammps.py`` has the mapping): ``jkr E e ν 0`` (JKR with zero cohesion is
+the Hertz force, and its Coulomb bound is μ F_n^h as SPEC §9.2; with ``hertz/material`` LAMMPS
+bounds by μ |F_n^h + F_n^d|; ``dmt`` reads an uninitialised cohesion in its bound in this
+version), ``tangential mindlin/force NULL 0 μ`` (k_t = 8 G_eff a, PFC's Hertz k_s),
 rolling and twisting off, ``fix nve/sphere disc``, at Δt = ``DT_LAMMPS`` = 2e-6 s and
 ``DT_CHECK`` = 5e-6 s, and at ``DT_FINE`` = 1e-6 s where those two disagree on the rest trough
 (LAMMPS' half-step dashpot is first order: the frictionless comparison scene at v0 = 1.0 rests
@@ -307,7 +308,7 @@ def _row_text(r):
 def write_report(res):
     out = [f"# Friction peer check: bumpsim against LAMMPS ({res['lammps']})\n\n",
            "Body-mass damping, full dashpot, β = 0.5 (unless noted), β_s = 0, G = 100 GPa, the "
-           "validation row; LAMMPS `dmt` (zero cohesion: Coulomb bound μ F_n^h) + "
+           "validation row; LAMMPS `jkr` (zero cohesion: Hertz, Coulomb bound μ F_n^h) + "
            f"`tangential mindlin/force` at Δt = {res['dt_lammps']:g} s unless noted. "
            "The bumpsim side: "
            + ("available." if not any(res["bumpsim_missing"].values()) else
