@@ -207,6 +207,9 @@ def bumpsim_case(c, dt=None):
         rec["S_stop"] = float(ds.attrs["S_stop"])
     rec.update(code="bumpsim", dt=float(dt) if dt else "auto", steps=int(ds.attrs["steps"]),
                kernel_s=float(ds.attrs["wall_seconds"]))
+    for k in ("regime", "v_bar"):                 # bumpsim's own classification (SPEC §9.1)
+        if k in ds.attrs:
+            rec[f"bumpsim_{k}"] = ds.attrs[k] if k == "regime" else float(ds.attrs[k])
     print(f"  bumpsim {c['name']} dt={dt}: {rec}", flush=True)
     return rec, ds, sc
 
@@ -299,9 +302,11 @@ def _row_text(r):
     if "rest_trough" in r:
         ans = f"{r['status']}, trough {r['rest_trough']}, S_stop {r['S_stop']:.4f} m"
     else:
-        ans = (f"{r['status']}, v̄ = {r.get('v_mean', float('nan')):.4f} m/s "
-               f"(halves differ {100 * r.get('halves_rel_diff', float('nan')):.2f} %, "
+        ans = (f"{r['status']}, v̄ = {r.get('v_mean', float('nan')):.5f} m/s "
+               f"(halves differ {100 * r.get('halves_rel_diff', float('nan')):.2g} %, "
                f"{r.get('n_pitches', 0)} pitches)")
+        if "bumpsim_v_bar" in r:
+            ans += f"; bumpsim's own: {r.get('bumpsim_regime')}, v_bar = {r['bumpsim_v_bar']:.5f}"
     return ans
 
 
