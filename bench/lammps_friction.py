@@ -323,8 +323,12 @@ def write_report(res):
     rows = []
     for c in res["cases"]:
         for r in c["rows"]:
-            what = (f"LAMMPS {r['tangential']}, bound {r['bound']}, β {r['beta']}"
-                    if r["code"] == "lammps" else "bumpsim")
+            if r["code"] != "lammps":
+                what = "bumpsim"
+            elif "linear_nohistory" in r["pair_coeff"]:
+                what = f"LAMMPS frictionless, β {r['beta']}"
+            else:
+                what = f"LAMMPS {r['tangential']}, bound {r['bound']}, β {r['beta']}"
             rows.append((c["name"], what, f"{r['dt']:.0e}" if isinstance(r["dt"], float)
                          else r["dt"], _row_text(r), f"{r.get('spin_max', float('nan')):.3g}"))
         if c["kind"] == "slope":
