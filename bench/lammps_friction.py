@@ -57,6 +57,7 @@ SLOPE_T_MAX = 20.0
 SLOPE_TRANSIENT = 8.0
 V0S = (0.5, 1.0)
 MUS = (0.1, 0.5)
+R_BODY = 0.3            # m, the validation body (for −ω r in the figure)
 
 
 def base_cfg(v0, mu=0.0, slope=0.0, beta=0.5, count=60, dt=None, t_max=T_MAX,
@@ -364,11 +365,10 @@ def plot(res, store):
         if f"{key}__bumpsim_S" in store:
             ax.plot(store[f"{key}__bumpsim_S"], store[f"{key}__bumpsim_vx"], "k--", lw=0.8,
                     label="bumpsim v_x")
-        ax2 = ax.twinx()
-        ax2.plot(store[f"{key}__S"], -store[f"{key}__omega"] * 0.3, "c-", lw=0.5,
-                 label="LAMMPS −ω r")
-        ax2.set_ylabel("−ω r (m/s)", color="c")
-        ax.set(xlabel="S (m)", ylabel="v_x (m/s)", title=c["name"])
+        if c["mu"] > 0:
+            ax.plot(store[f"{key}__S"], -store[f"{key}__omega"] * R_BODY, "c-", lw=0.5,
+                    label="LAMMPS −ω r (rolling without slip: = |v|)")
+        ax.set(xlabel="S (m)", ylabel="v_x, −ω r (m/s)", title=c["name"])
         ax.legend(fontsize=7, loc="upper right")
     fig.tight_layout()
     with atomic_output(RESULTS / "lammps_friction.png") as tmp:
