@@ -41,6 +41,8 @@ localrules:
     figures_mixed,
     figures_conventions,
     figures_clumps,
+    figures_incline,
+    incline_report,
 
 
 rule all:
@@ -58,3 +60,4 @@ include: "workflow/rules/gap_sweep.smk"
 include: "workflow/rules/mixed.smk"
 include: "workflow/rules/conventions.smk"
 include: "workflow/rules/clumps.smk"
+include: "workflow/rules/incline.smk"

@@ -164,6 +164,28 @@ def _cmd_benchmarks(args) -> int:
     return 0
 
 
+def _cmd_incline_report(args) -> int:
+    from pathlib import Path
+
+    from .experiments.incline import report
+    from .result import atomic_output, open_result, write_netcdf
+
+    for f in [args.summary, *args.horizontal]:
+        if not Path(f).is_file():
+            raise ValueError(f"{f}: no such file")
+    ds = open_result(args.summary)
+    if not ds.attrs.get("bumpsim_summary"):
+        raise ValueError(f"{args.summary}: not a bumpsim summary")
+    md, tables = report(ds, [open_result(h) for h in args.horizontal])
+    with atomic_output(args.output) as tmp:
+        Path(tmp).write_text(md)
+    if args.nc:
+        write_netcdf(tables, args.nc)
+    if not args.quiet:
+        print(f"{args.output}: incline tables from {ds.sizes['run']} runs")
+    return 0
+
+
 def _add_experiment_commands(sub) -> None:
     b = sub.add_parser("batch", help="run many scenes (a cartesian --sweep) in one process and "
                                      "write their summary NetCDF (tqdm progress on stderr)")
@@ -205,6 +227,18 @@ def _add_experiment_commands(sub) -> None:
     c.add_argument("--csv", required=True, help="CSV file")
     c.add_argument("-q", "--quiet", action="store_true")
     c.set_defaults(func=_cmd_compare)
+
+    n = sub.add_parser("incline-report", help="the incline tables (SPEC §9, docs/incline.md): "
+                                              "v-bar(theta), friction law, independence, "
+                                              "trapping, phase boundaries, random spacing")
+    n.add_argument("summary", help="the incline summary (results/incline/summary.nc)")
+    n.add_argument("--horizontal", action="append", default=[], metavar="SUMMARY",
+                   help="summaries of level runs for the horizontal friction law (Figs. 7-8: "
+                        "validation, damping); repeatable")
+    n.add_argument("-o", "--output", required=True, help="Markdown file")
+    n.add_argument("--nc", default=None, help="also the tables as NetCDF")
+    n.add_argument("-q", "--quiet", action="store_true")
+    n.set_defaults(func=_cmd_incline_report)
 
     m = sub.add_parser("benchmarks", help="one CSV from Snakemake benchmark TSVs")
     m.add_argument("inputs", nargs="+", help="benchmark TSV files <root>/<rule>/<job>.tsv")

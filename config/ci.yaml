@@ -28,3 +28,15 @@ work_precision:
   paper_dt: [1.0e-3, 1.0e-4]
   dt_ref: 2.5e-6
   scenes: [validation]
+incline:
+  t_max: 10.0
+  row_length: 20.0
+  slopes: [0.0, 1.0, 8.0]
+  level_v0: [2.0]
+  independence: {slopes: [1.0], damping: [0.9], v0: [0.1, 2.0]}
+  trapping: {slopes: [0.05], v0: [0.1, 0.5]}
+  phase: {size_ratio: [3, 6], slopes: [0.3, 2.0, 12.0], v0: [0.1, 2.0]}
+  random: {samples: 3}
+  recording:
+    steady: {slope: 1.0, damping_mass: reduced, t_max: 2.0}
+    accelerating: {slope: 6.0, damping_mass: reduced, t_max: 2.0}

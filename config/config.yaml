@@ -15,6 +15,7 @@ experiments:
   conventions: true      # SPEC §2: S_stop vs beta for the dashpot conventions
   clumps: auto           # Figs. 21-23; auto = on when clumps.scenes matches scene files
   work_precision: true   # SPEC §7: error vs wall time of the solvers (bench/work_precision.py, ~20 s)
+  incline: true          # SPEC §9 / issue 12: slopes, regimes, friction law, phase diagram
 recordings: auto         # rerun .rrd per trajectory case; auto = on when `bumpsim record` exists
 comparison: true         # results/paper_comparison.md + .csv (needs the experiments it reads)
 benchmarks: true         # results/benchmarks.csv from every job's benchmark TSV
@@ -93,3 +94,41 @@ work_precision:          # SPEC §7 / issue 7: results/work_precision/, figures/
   paper_dt: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6]  # time steps of the paper's rigid algorithm (s)
   dt_ref: 5.0e-7         # converged DEM reference (s); bench/ default 2.5e-8 (minutes)
   scenes: [validation, mixed]
+
+incline:                 # SPEC §9 / issue 12: inclined lines (docs/incline.md); DEM unless said
+  damping: 0.9           # beta of every incline run
+  v0: 0.5                # initial velocity (m/s) of the v-bar(theta) runs, the random rows and
+                         # the recordings
+  t_max: 30.0            # simulated time per run (s); v-bar is measured on its second half
+  row_length: 60.0       # base row ahead of the start (m): surface.count from it per base radius
+  methods: [dem]         # (a) solvers; event (matched restitution of each convention) once it takes slopes
+  conventions: [reduced, body]   # DEM damping_mass conventions of (a), (c), (d)
+  slopes: [0.0, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0]  # (a) theta (deg)
+  level_v0: [1.0, 2.0]   # (b) level runs from faster starts: the horizontal law at higher speed
+  independence:          # (c) v-bar at steady slopes against beta, convention and v0
+    slopes: [1.0, 2.0]
+    damping: [0.1, 0.5, 0.9]
+    v0: [0.1, 0.5, 2.0]
+  trapping:              # (d) distance before rest against theta and v0 below the steady range
+    slopes: [0.0, 0.05, 0.1, 0.15]
+    v0: [0.1, 0.25, 0.5, 1.0, 2.0]
+  phase:                 # (e) regime map theta x R/r, each cell from every v0
+    size_ratio: [2, 3, 4, 6, 8, 10]   # R/r: body radius / base radius
+    body_radius: 0.3     # m; the base radius is body_radius / size_ratio (touching discs)
+    slopes: [0.1, 0.3, 1.0, 2.0, 4.0, 8.0, 12.0, 20.0]
+    v0: [0.1, 2.0]           # one batch job per v0
+    damping_mass: body   # one restitution for every R/r (under reduced it changes with r_j)
+  random:                # (f) seeded mixed rows vs the uniform row of the same mean pitch
+    samples: 50
+    seed: 2026
+    slope: 2.0
+    damping_mass: body
+    start_disc: 21
+    radius: {mean: 0.04, sd: 0.0}     # m; sd 0: random spacing only (Dippel 1996)
+    gap: {mean: 0.02, sd: 0.0065}     # m
+  recording:             # results/recordings/incline_regimes.rrd: a steady and an accelerating run
+    steady: {slope: 1.0, damping_mass: reduced, t_max: 10.0}
+    accelerating: {slope: 6.0, damping_mass: reduced, t_max: 10.0}
+  # Δt = 0.02 contact periods: v-bar within 1 % and every regime the same as at 0.005 (the
+  # level-line default) on the validation row, 0.3-3°, both conventions (docs/incline.md)
+  scene: {solver.dt_safety: 0.02}

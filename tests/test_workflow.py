@@ -78,14 +78,17 @@ def expected_outputs(work: Path):
     if list((ROOT / "config" / "scenes" / "clumps").glob("*.yaml")):
         figs += ["fig20_clumps_geometry", "fig21_clumps_vx", "fig22_clumps_ebeta",
                  "fig23_clumps_omega"]
-    figs += ["work_precision"]
-    sums = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions"]
+    figs += ["work_precision", "incline_regimes", "incline_friction", "incline_phase",
+             "incline_trapping", "incline_random"]
+    sums = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions",
+            "incline"]
     return res, figs, sums
 
 
 #: the recordings of the CI configuration -> the series (run file stems) each holds
 CI_RECORDINGS = {"validation_v0~0.5": ["method~dem_v0~0.5", "method~event_v0~0.5"],
-                 "mixed_sample~001": ["absolute_sample~001", "percent_sample~001"]}
+                 "mixed_sample~001": ["absolute_sample~001", "percent_sample~001"],
+                 "incline_regimes": ["steady", "accelerating"]}
 
 
 def test_ci_outputs_exist_and_open(ci_run):
@@ -112,6 +115,30 @@ def test_ci_outputs_exist_and_open(ci_run):
     gap = open_result(res / "gap_sweep" / "summary.nc")
     assert gap.sizes["run"] == 4  # 2 radii x 2 gap ratios, one batch per radius
     assert (mixed["status"].values == ex.STATUS_FLAGS["rest"]).all()
+
+
+def test_ci_incline_group(ci_run):
+    """SPEC §9 / issue 12: every part of the incline summary, the tables and their figures."""
+    work, _ = ci_run
+    res = work / "results"
+    s = open_result(res / "incline" / "summary.nc")
+    parts = set(s["batch"].values.astype(str))
+    assert {"vbar", "level", "independence", "trapping", "random"} <= parts
+    assert any(p.startswith("phase_v0~") for p in parts)
+    reg = s["regime"].values
+    assert set(reg) <= {1, 2, 3, 4} and {1, 2, 3} <= set(reg)   # all three regimes occur
+    steady = reg == 2
+    assert np.all(np.isfinite(s["v_bar"].values[steady]))
+    md = (res / "incline" / "incline.md").read_text()
+    for section in ("(a) v̄(θ)", "(b) The friction law", "(c) Independence", "(d) Trapping",
+                    "(e) Phase diagram", "(f) Random spacing"):
+        assert section in md, section
+    tables = open_result(res / "incline" / "incline_tables.nc")
+    assert {"v_bar", "regime", "fit_n", "theta_T", "theta_acc"} <= set(tables.data_vars)
+    import pandas as pd
+
+    table = pd.read_csv(res / "paper_comparison.csv")
+    assert {"incline_three_regimes", "incline_random_like_regular"} <= set(table["id"])
 
 
 def test_ci_recordings_per_case(ci_run):

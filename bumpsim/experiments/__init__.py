@@ -10,6 +10,8 @@ module              owns
 ``comparison``      the paper-vs-ours table: :func:`compare`, :func:`write_comparison`
 ``benchmarks``      Snakemake benchmark TSVs into one table: :func:`collect_benchmarks`
 ``progress``        progress bars (tqdm, line-per-update outside a terminal)
+``incline``         the incline tables and paper rows (SPEC §9, issue 12): friction law,
+                    independence, trapping, phase boundaries, random spacing
 ==================  ===========================================================================
 
 Everything here works on result files (:mod:`bumpsim.result`); nothing here is physics. The

@@ -16,30 +16,49 @@ from .summary import summary_dataset
 # --------------------------------------------------------------------------------- sweeps
 def parse_sweep(text: str) -> tuple[str, list]:
     """``'contact.damping=0.1,0.5'`` -> ``('contact.damping', [0.1, 0.5])``;
-    ``'surface.sample=0:25'`` (integers start:stop[:step]) -> ``('surface.sample', [0, …, 24])``.
+    ``'surface.sample=0:25'`` (integers start:stop[:step]) -> ``('surface.sample', [0, …, 24])``;
+    several keys swept together (one value of each per case, not their product):
+    ``'surface.radius|surface.count=0.15|220,0.1|320'`` ->
+    ``('surface.radius|surface.count', [(0.15, 220), (0.1, 320)])``.
     """
     from ..scene import SceneError, yaml_load
 
     if "=" not in text:
         raise SceneError(f"--sweep {text!r}: expected key=v1,v2,... or key=start:stop")
     key, raw = (s.strip() for s in text.split("=", 1))
+    keys = key.split("|")
     m = re.fullmatch(r"(-?\d+):(-?\d+)(?::(\d+))?", raw)
-    if m:
+    if m and len(keys) == 1:
         a, b, step = int(m[1]), int(m[2]), int(m[3] or 1)
         values = list(range(a, b, step))
-    else:
+    elif len(keys) == 1:
         values = [yaml_load(v) for v in raw.split(",") if v.strip()]
+    else:
+        values = []
+        for v in (v for v in raw.split(",") if v.strip()):
+            parts = v.split("|")
+            if len(parts) != len(keys):
+                raise SceneError(f"--sweep {text!r}: value {v!r} has {len(parts)} parts for "
+                                 f"{len(keys)} keys")
+            values.append(tuple(yaml_load(x) for x in parts))
     if not values:
         raise SceneError(f"--sweep {text!r}: no values")
     return key, values
 
 
 def expand_sweeps(sweeps) -> list[list[tuple[str, object]]]:
-    """Cartesian product of ``[(key, values), ...]`` -> list of cases ``[(key, value), ...]``."""
+    """Cartesian product of ``[(key, values), ...]`` -> list of cases ``[(key, value), ...]``;
+    a joint key ``a|b`` contributes its keys with the parts of one value."""
     if not sweeps:
         return [[]]
     keys = [k for k, _ in sweeps]
-    return [list(zip(keys, combo)) for combo in itertools.product(*(v for _, v in sweeps))]
+    cases = []
+    for combo in itertools.product(*(v for _, v in sweeps)):
+        case = []
+        for k, v in zip(keys, combo):
+            case += list(zip(k.split("|"), v)) if "|" in k else [(k, v)]
+        cases.append(case)
+    return cases
 
 
 def case_name(case) -> str:

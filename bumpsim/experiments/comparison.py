@@ -7,29 +7,13 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from .checks import Check
 from .metrics import STATUS_FLAGS, per_disc_loss
+
+__all__ = ["Check", "compare", "write_comparison"]
 
 
 # --------------------------------------------------------------------------- the paper table
-class Check:
-    """One row of the paper-vs-ours table."""
-
-    def __init__(self, id, figure, statement, paper, tolerance):
-        self.id, self.figure, self.statement = id, figure, statement
-        self.paper, self.tolerance = paper, tolerance
-        self.ours, self.passed, self.note = "not run", None, ""
-
-    def set(self, ours, passed, note=""):
-        self.ours, self.passed, self.note = ours, bool(passed), note
-        return self
-
-    def row(self) -> dict:
-        verdict = {True: "pass", False: "FAIL", None: "not run"}[self.passed]
-        return {"id": self.id, "figure": self.figure, "statement": self.statement,
-                "paper": self.paper, "ours": self.ours, "tolerance": self.tolerance,
-                "result": verdict, "note": self.note}
-
-
 def _fmt(x, digits=3):
     if isinstance(x, (int, np.integer)):
         return str(int(x))
@@ -100,7 +84,8 @@ def compare(inputs: dict) -> list[Check]:
     """The paper-vs-ours table of SPEC §6 from the workflow's outputs.
 
     ``inputs``: name -> path, names ``validation``, ``damping``, ``energy_budget`` (a run file),
-    ``energy_loss``, ``gap_sweep``, ``mixed``, ``conventions``, ``clumps`` (summaries). A missing input gives
+    ``energy_loss``, ``gap_sweep``, ``mixed``, ``conventions``, ``clumps``, ``incline``
+    (summaries). A missing input gives
     rows marked "not run". Every value is computed from the results.
     """
     from ..result import open_result
@@ -390,6 +375,10 @@ def compare(inputs: dict) -> list[Check]:
             ratio = sc / sa
             c.set(f"{_fmt(ratio)} (C1B2 {_fmt(sc)} m, A1A2 {_fmt(sa)} m)", 0.05 <= ratio <= 0.2)
     rows.append(c)
+    # SPEC §9: inclined lines (issue 12) -------------------------------------------------
+    from .incline import checks
+
+    rows += checks(get.get("incline"), [get[k] for k in ("validation", "damping") if k in get])
     return rows
 
 

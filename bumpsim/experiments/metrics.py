@@ -10,6 +10,9 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+#: regime codes of the summary's ``regime`` variable (CF flags)
+from ..regimes import REGIMES as REGIME_FLAGS
+
 
 #: summary coordinate -> dotted scene key; recorded for every run of every summary
 PARAMETERS = (
@@ -29,6 +32,10 @@ PARAMETERS = (
     ("body_clump", "body.clump"),
     ("surface_clump", "surface.clump"),
     ("rotation", "body.rotation"),
+    ("slope", "surface.slope"),
+    ("body_radius", "body.radius"),
+    ("surface_count", "surface.count"),
+    ("radius_sd", "surface.radius_sd"),
 )
 
 PARAMETER_ATTRS = {
@@ -48,7 +55,12 @@ PARAMETER_ATTRS = {
     "body_clump": ("", "clump type of the moving body (body.clump; empty for a disc)"),
     "surface_clump": ("", "clump type of the base discs (surface.clump; empty for discs)"),
     "rotation": ("", "rotation of the moving clump (body.rotation)"),
+    "slope": ("degree", "inclination of the line of base centres (surface.slope, SPEC 9.1)"),
+    "body_radius": ("m", "radius of the moving body r (body.radius)"),
+    "surface_count": ("1", "number of base discs (surface.count)"),
+    "radius_sd": ("m", "standard deviation of the mixed base radii (surface.radius_sd)"),
     "case": ("", "case name (run file stem)"),
+    "batch": ("", "batch (or summary) file the run came from; empty for single runs"),
 }
 
 #: status codes of the summary's ``status`` variable (CF flags)
@@ -84,6 +96,16 @@ METRICS = {
     "y_mean": ("m", "mean surface height y-bar over [x_1, x_N] (SPEC §4, eq. 42 fixed)"),
     "y_var": ("m2", "variance of the surface height Var(y) (SPEC §4, eq. 43 fixed)"),
     "gamma_c_uniform": ("rad", "geometric collision angle of a uniform row (eq. 44, SPEC §4)"),
+    "regime": ("1", "regime of motion (SPEC 9.1, docs/incline.md)"),
+    "v_bar": ("m s-1", "pitch-synchronous mean velocity on the second half of the run (0 when "
+                       "trapped, NaN unless steady)"),
+    "v_bar_error": ("m s-1", "standard error of v_bar from the scatter of its windows"),
+    "v_bar_t_start": ("s", "start of the span v_bar was measured on"),
+    "v_bar_t_end": ("s", "end of the span v_bar was measured on"),
+    "v_bar_pitches": ("1", "pitches (primary collisions) in the span of v_bar"),
+    "v_bar_drift": ("1", "relative drift of the window means over the span of v_bar"),
+    "v_bar_scatter": ("1", "relative scatter of the window means over the span of v_bar"),
+    "mu_eff": ("1", "effective friction coefficient tan(slope) of a steady run"),
 }
 
 #: padded per-run lists: name -> (dim, units, long_name)
@@ -99,6 +121,11 @@ RAGGED = {
                                          "disc (collision + bounces)"),
     "base_r": ("base_disc", "m", "base disc radii"),
     "base_gap": ("gap", "m", "gap between base discs j and j+1"),
+    "collision_t": ("collision", "s", "time of the primary collision"),
+    "pitch_v": ("pitch", "m s-1", "mean speed between primary collisions k and k+1 "
+                                      "(pitch-synchronous)"),
+    "pitch_mu": ("pitch", "1", "energy lost between primary collisions k and k+1 over "
+                                   "m |g_y| times the distance (the friction law, docs/incline.md)"),
 }
 
 FIRST_DISCS = 3
@@ -108,6 +135,24 @@ REST_TOL = 5e-3
 
 
 # --------------------------------------------------------------------------------- metrics
+def pitch_friction(t, x, e_m, mass: float, g_normal: float):
+    """Per pitch between successive primary collisions k, k+1 (docs/incline.md): the mean speed
+    ``|x_k+1 − x_k| / (t_k+1 − t_k)`` (m/s) and the effective friction coefficient
+    ``−(E_m,k+1 − E_m,k) / (m g_n |x_k+1 − x_k|)`` (1), ``E_m = E_k + E_s + U`` at the first
+    contact (with the tilted U on a slope) and ``g_n = |g_y| = g cos θ`` the normal load per unit
+    mass: a steady slope run gives tan θ on average, a level run its deceleration law (the
+    energy lost per unit distance over m g, SPEC §9.1). Both arrays have one entry per pitch
+    (NaN where a pitch has no length or duration)."""
+    t, x, e_m = (np.asarray(v, dtype=np.float64) for v in (t, x, e_m))
+    dx = np.abs(np.diff(x))
+    dt = np.diff(t)
+    ok = (dx > 0) & (dt > 0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v = np.where(ok, dx / dt, np.nan)
+        mu = np.where(ok, -np.diff(e_m) / (mass * g_normal * dx), np.nan)
+    return v, mu
+
+
 def head_on_angle(angle: np.ndarray, vx=None) -> np.ndarray:
     """Collision angle as seen by a body arriving from the left, so larger = more head-on:
     ``γ^c`` for a body moving right (``vx > 0``), ``π − γ^c`` for one moving left (thrown
@@ -252,12 +297,22 @@ def run_metrics(ds: xr.Dataset, collision_index: int = 15, config: dict | None =
         t_next = ds["collision_t"].values[nxt[0]] if len(nxt) else np.inf
         if disc in coll_disc:
             first[n] = int(np.sum((imp_disc == disc) & (imp_t < t_next)))
+    # regime of motion (SPEC §9.1): from the run's attributes (older files: undetermined)
+    m["regime"] = REGIME_FLAGS.get(a.get("regime", "undetermined"), REGIME_FLAGS["undetermined"])
+    for key in ("v_bar", "v_bar_error", "v_bar_t_start", "v_bar_t_end", "v_bar_pitches",
+                "v_bar_drift", "v_bar_scatter", "mu_eff"):
+        m[key] = float(a.get(key, np.nan))
+    coll_t = ds["collision_t"].values
+    g_n = abs(float(a.get("gravity_y", -float(a["gravity"]))))
+    pitch_v, pitch_mu = pitch_friction(coll_t, coll_x, ds["collision_E_m"].values,
+                                       float(a["body_mass"]), g_n)
     gaps = np.diff(base_x) - base_r[:-1] - base_r[1:]
     ragged = {
         "collision_S": coll_x - x0, "collision_disc": coll_disc, "collision_angle": coll_angle,
         "collision_dE": ds["collision_dE"].values, "collision_E_m": ds["collision_E_m"].values,
         "collision_vx_before": ds["collision_vx_before"].values, "collision_trough_S": troughs,
         "first_impacts": first, "base_r": base_r, "base_gap": gaps,
+        "collision_t": coll_t, "pitch_v": pitch_v, "pitch_mu": pitch_mu,
     }
     params = {name: _scene_value(config, key) for name, key in PARAMETERS}
     return m, ragged | {"__params__": params}

@@ -12,7 +12,8 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from .metrics import METRICS, PARAMETER_ATTRS, PARAMETERS, RAGGED, STATUS_FLAGS, run_record
+from .metrics import (METRICS, PARAMETER_ATTRS, PARAMETERS, RAGGED, REGIME_FLAGS, STATUS_FLAGS,
+                      run_record)
 from .progress import progress
 
 
@@ -39,12 +40,13 @@ def summary_dataset(records: list[dict], collision_index: int = 15) -> xr.Datase
     for name, (units, long_name) in METRICS.items():
         vals = np.array([r["scalars"][name] for r in records], dtype=np.float64)
         at = {"units": units, "long_name": long_name}
-        if name == "status":
+        if name in ("status", "regime"):
+            flags = STATUS_FLAGS if name == "status" else REGIME_FLAGS
             vals = vals.astype(np.int8)
-            at.update(flag_values=np.array(list(STATUS_FLAGS.values()), dtype=np.int8),
-                      flag_meanings=" ".join(STATUS_FLAGS))
+            at.update(flag_values=np.array(list(flags.values()), dtype=np.int8),
+                      flag_meanings=" ".join(flags))
         elif name in ("rest_trough", "start_disc", "discs_passed", "n_collisions", "n_impacts",
-                      "steps"):
+                      "steps", "v_bar_pitches"):
             vals = vals.astype(np.int64)
         if name in ("dE_k", "E_dissipated_k"):
             at["collision_index"] = collision_index
@@ -83,7 +85,7 @@ def _pad(ds: xr.Dataset, dim: str, size: int) -> xr.Dataset:
 
 def concat_summaries(parts: list[xr.Dataset]) -> xr.Dataset:
     """Concatenate summaries along ``run``, padding their ragged dimensions to a common width."""
-    for dim in ("collision", "base_disc", "gap", "first_disc"):
+    for dim in ("collision", "base_disc", "gap", "first_disc", "pitch"):
         width = max(p.sizes.get(dim, 0) for p in parts)
         parts = [_pad(p, dim, width) for p in parts]
     out = xr.concat(parts, dim="run", data_vars="all", coords="different", compat="equals",
@@ -111,10 +113,20 @@ def summarize(paths, collision_index: int = 15, show_progress=True) -> xr.Datase
         ds = open_result(p)
         if ds.attrs.get("bumpsim_summary"):
             flush()
-            parts.append(ds)
+            parts.append(with_batch(ds, Path(p).stem))
         else:
             records.append(run_record(ds, Path(p).stem, collision_index))
     flush()
     if not parts:
         raise ValueError("summarize: no input files")
+    parts = [with_batch(p, "") for p in parts]
     return parts[0] if len(parts) == 1 else concat_summaries(parts)
+
+
+def with_batch(ds: xr.Dataset, name: str) -> xr.Dataset:
+    """The summary with a ``batch`` coordinate along ``run`` (the batch file each run came
+    from; kept where it is already there), so parts of one experiment stay apart."""
+    if "batch" in ds.coords:
+        return ds
+    return ds.assign_coords(batch=("run", np.full(ds.sizes["run"], name, dtype=object),
+                                   {"long_name": PARAMETER_ATTRS["batch"][1]}))

@@ -2,6 +2,7 @@
 # recordings per case, the targets of `rule all`. No rules here and no physics (the rules call
 # the bumpsim CLI; the work-precision one calls bench/work_precision.py).
 import itertools
+import math
 import re
 import shlex
 import shutil
@@ -169,13 +170,96 @@ def _convention_batches() -> dict:
     return out
 
 
+def _values(xs) -> str:
+    return ",".join(str(x) for x in xs)
+
+
+def _incline_batches() -> dict:
+    """SPEC §9 / issue 12 (docs/incline.md): one batch per part of the incline experiment.
+    Base radius = body radius / size ratio and the row length in base discs (`count`) are set
+    from the config; a sweep over several keys at once is written `key1|key2=a1|a2,b1|b2`."""
+    c = C["incline"]
+    body_r = c["phase"]["body_radius"]
+    base = _overrides("incline", {"contact.damping": c["damping"],
+                                  "solver.t_max": c["t_max"],
+                                  "solver.restitution": "matched",
+                                  "surface.count": int(math.ceil(c["row_length"] / 0.1)) + 2})
+    slopes = ("surface.slope", _values(c["slopes"]))
+    out = {
+        # (a) v-bar(theta) on the validation row: DEM (both conventions) and event (matched e)
+        "vbar": ({**base, "start.vx": c["v0"]},
+                 [("solver.method", _values(c["methods"])),
+                  ("contact.damping_mass", _values(c["conventions"])), slopes]),
+        # (c) independence of the material (beta, convention) and of the start (v0)
+        "independence": ({**base, "solver.method": "dem"},
+                         [("surface.slope", _values(c["independence"]["slopes"])),
+                          ("contact.damping_mass", _values(c["conventions"])),
+                          ("contact.damping", _values(c["independence"]["damping"])),
+                          ("start.vx", _values(c["independence"]["v0"]))]),
+        # (b) level runs from faster starts: the horizontal friction law over the speeds of the
+        # steady slope runs (beside the Figs. 7-8 runs, v0 <= 1)
+        "level": ({**base, "surface.slope": 0.0},
+                  [("solver.method", _values(c["methods"])),
+                   ("contact.damping_mass", _values(c["conventions"])),
+                   ("start.vx", _values(c["level_v0"]))]),
+        # (d) trapping distance vs theta and v0 below the steady range
+        "trapping": ({**base, "solver.method": "dem"},
+                     [("contact.damping_mass", _values(c["conventions"])),
+                      ("surface.slope", _values(c["trapping"]["slopes"])),
+                      ("start.vx", _values(c["trapping"]["v0"]))]),
+    }
+    # (e) the theta x R/r phase diagram, every cell from each v0; base radius and row length
+    # per size ratio, swept together
+    p = c["phase"]
+    pairs = []
+    for q in p["size_ratio"]:
+        rb = body_r / q
+        pairs.append(f"{rb:.12g}|{int(math.ceil(c['row_length'] / (2.0 * rb))) + 2}")
+    for v0 in p["v0"]:       # one job per v0: the two halves of every cell run in parallel
+        out[f"phase_v0~{v0}"] = ({**base, "solver.method": "dem", "body.radius": body_r,
+                                  "contact.damping_mass": p["damping_mass"], "start.vx": v0},
+                                 [("surface.radius|surface.count", ",".join(pairs)),
+                                  ("surface.slope", _values(p["slopes"]))])
+    # (f) random spacing: seeded mixed rows and the uniform row of the same mean pitch
+    rnd = c["random"]
+    kinds = [f"mixed|{k}" for k in range(rnd["samples"])] + ["uniform|0"]
+    pitch = 2.0 * rnd["radius"]["mean"] + rnd["gap"]["mean"]
+    out["random"] = ({**base, "solver.method": "dem", "surface.slope": rnd["slope"],
+                      "start.vx": c["v0"], "contact.damping_mass": rnd["damping_mass"],
+                      "surface.seed": rnd["seed"],
+                      "surface.radius": rnd["radius"]["mean"],
+                      "surface.gap_ratio": rnd["gap"]["mean"] / rnd["radius"]["mean"],
+                      "surface.radius_mean": rnd["radius"]["mean"],
+                      "surface.radius_sd": rnd["radius"]["sd"],
+                      "surface.gap_mean": rnd["gap"]["mean"], "surface.gap_sd": rnd["gap"]["sd"],
+                      "surface.count": int(math.ceil(c["row_length"] / pitch)) + rnd["start_disc"],
+                      "start.disc": rnd["start_disc"], "start.disc_policy": "next_on_envelope"},
+                     [("surface.kind|surface.sample", ",".join(kinds))])
+    return out
+
+
+def _incline_recording_runs() -> dict:
+    """The steady and the accelerating run of the incline recording (rule simulate), one
+    recording `incline_regimes.rrd` holding both."""
+    c = C["incline"]
+    out = {}
+    for name, rec in c["recording"].items():
+        out[name] = _overrides("incline", {
+            "contact.damping": c["damping"], "solver.t_max": rec["t_max"],
+            "surface.count": int(math.ceil(c["row_length"] / 0.1)) + 2,
+            "solver.method": "dem", "start.vx": c["v0"], "surface.slope": rec["slope"],
+            "contact.damping_mass": rec["damping_mass"]})
+    RECORDING_OF["incline"] = {case: "incline_regimes" for case in out}
+    return out
+
+
 #: experiment -> {case: (scene overrides, [(key, sweep values)])} of batch jobs (rule batch)
 BATCHES = {"gap_sweep": _gap_batches(), "mixed": _mixed_batches(),
-           "conventions": _convention_batches()}
+           "conventions": _convention_batches(), "incline": _incline_batches()}
 
 #: experiment -> {case: scene overrides} of single runs that are not in the experiment's
 #: summary (run one per job by the simulate rule): the recorded mixed samples
-EXTRA_RUNS = {"mixed": _mixed_sample_runs()}
+EXTRA_RUNS = {"mixed": _mixed_sample_runs(), "incline": _incline_recording_runs()}
 
 
 def scene_overrides(wildcards) -> dict:
@@ -222,6 +306,8 @@ ENABLED["clumps"] = _switch(C["experiments"]["clumps"], bool(SCENE_FILES["clumps
                             f"experiments.clumps (no scene files match {CLUMP_GLOB!r})")
 RECORD = _switch(C["recordings"], _record_available(), "recordings (bumpsim record)")
 RECORDED = [e for e in C["recording"]["experiments"] if ENABLED.get(e) and CASES.get(e)]
+if RECORD and ENABLED.get("incline") and EXTRA_RUNS["incline"]:
+    RECORDED.append("incline")
 if RECORD and ENABLED["mixed"] and EXTRA_RUNS["mixed"]:
     RECORDED.append("mixed")
     if bad := [k for k in C["recording"]["mixed_samples"] if k >= C["mixed"]["samples"]]:
@@ -270,7 +356,7 @@ def summary(exp) -> str:
 
 #: experiments with a summary file (all but the single-run energy budget)
 SUMMARIZED = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions",
-              "clumps"]
+              "clumps", "incline"]
 
 #: experiment -> (inputs: "runs" or "summary", {figure file stem: bumpsim figure name});
 #: one job draws all figures of an experiment (rule figures_<experiment>)
@@ -287,10 +373,23 @@ FIGURES = {
     "clumps": ("runs", {"fig20_clumps_geometry": "clumps_geometry",
                         "fig21_clumps_vx": "clumps_vx", "fig22_clumps_ebeta": "clumps_ebeta",
                         "fig23_clumps_omega": "clumps_omega"}),
+    "incline": ("summary", {"incline_regimes": "incline_regimes",
+                            "incline_friction": "incline_friction",
+                            "incline_phase": "incline_phase",
+                            "incline_trapping": "incline_trapping",
+                            "incline_random": "incline_random"}),
 }
 
 
+def incline_horizontal_inputs() -> list:
+    """The level-line runs of Figs. 7-8 whose deceleration gives the horizontal friction law
+    beside the incline's (issue 12.3 b): the validation and damping summaries, when enabled."""
+    return [summary(e) for e in ("validation", "damping") if ENABLED.get(e)]
+
+
 def figure_inputs(exp) -> list:
+    if exp == "incline":
+        return [summary(exp)] + incline_horizontal_inputs()
     return runs(exp) if FIGURES[exp][0] == "runs" else [summary(exp)]
 
 
@@ -339,6 +438,8 @@ def benchmark_files() -> list:
     out += [f"{BENCH}/record/{Path(r).stem}.tsv" for e in RECORDED for r in recordings(e)]
     if ENABLED.get("work_precision"):
         out.append(f"{BENCH}/work_precision/work_precision.tsv")
+    if ENABLED.get("incline"):
+        out.append(f"{BENCH}/incline/report.tsv")
     return out
 
 
@@ -352,6 +453,8 @@ def all_targets() -> list:
     t += [r for e in RECORDED for r in recordings(e)]
     if ENABLED.get("work_precision"):
         t += [WORK_PRECISION["nc"], WORK_PRECISION["png"]]
+    if ENABLED.get("incline"):
+        t += [f"{RES}/incline/incline.md", f"{RES}/incline/incline_tables.nc"]
     if C["benchmarks"]:
         t += [f"{RES}/benchmarks.csv", f"{RES}/benchmarks_by_rule.csv"]
     return t

@@ -17,6 +17,21 @@ definitions:
   dts: {type: array, minItems: 1, uniqueItems: true, items: {type: number, exclusiveMinimum: 0}}
   beta: {type: number, minimum: 0, exclusiveMaximum: 1}
   betas: {type: array, minItems: 1, uniqueItems: true, items: {$ref: "#/definitions/beta"}}
+  slopes:
+    type: array
+    minItems: 1
+    uniqueItems: true
+    items: {type: number, exclusiveMinimum: -90, exclusiveMaximum: 90}
+  slope: {type: number, exclusiveMinimum: -90, exclusiveMaximum: 90}
+  damping_mass: {enum: [reduced, body]}
+  incline_run:
+    type: object
+    additionalProperties: false
+    required: [slope, damping_mass, t_max]
+    properties:
+      slope: {$ref: "#/definitions/slope"}
+      damping_mass: {$ref: "#/definitions/damping_mass"}
+      t_max: {type: number, exclusiveMinimum: 0}
   methods:
     type: array
     minItems: 1
@@ -44,6 +59,7 @@ properties:
       conventions: {type: boolean, default: true}
       clumps: {$ref: "#/definitions/switch", default: auto}
       work_precision: {type: boolean, default: true}
+      incline: {type: boolean, default: true}
   recordings: {$ref: "#/definitions/switch", default: auto}
   comparison: {type: boolean, default: true}
   benchmarks: {type: boolean, default: true}
@@ -193,3 +209,84 @@ properties:
         uniqueItems: true
         items: {enum: [validation, mixed]}
         default: [validation, mixed]
+  incline:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "SPEC §9 / issue 12: inclined lines (docs/incline.md)"
+    properties:
+      damping: {$ref: "#/definitions/beta", default: 0.9}
+      v0: {type: number, default: 0.5}
+      t_max: {type: number, exclusiveMinimum: 0, default: 30.0}
+      row_length: {type: number, exclusiveMinimum: 0, default: 60.0}
+      methods:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [dem, event]}
+        default: [dem]
+      conventions:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {$ref: "#/definitions/damping_mass"}
+        default: [reduced, body]
+      slopes: {$ref: "#/definitions/slopes", default: [0.0, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0]}
+      level_v0: {type: array, minItems: 1, uniqueItems: true, items: {type: number}, default: [1.0, 2.0]}
+      independence:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          slopes: {$ref: "#/definitions/slopes", default: [1.0, 2.0]}
+          damping: {$ref: "#/definitions/betas", default: [0.1, 0.5, 0.9]}
+          v0: {type: array, minItems: 1, uniqueItems: true, items: {type: number}, default: [0.1, 0.5, 2.0]}
+      trapping:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          slopes: {$ref: "#/definitions/slopes", default: [0.0, 0.05, 0.1, 0.15]}
+          v0: {type: array, minItems: 1, uniqueItems: true, items: {type: number}, default: [0.1, 0.25, 0.5, 1.0, 2.0]}
+      phase:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          size_ratio: {type: array, minItems: 1, uniqueItems: true, items: {type: number, exclusiveMinimum: 0}, default: [2, 3, 4, 6, 8, 10]}
+          body_radius: {type: number, exclusiveMinimum: 0, default: 0.3}
+          slopes: {$ref: "#/definitions/slopes", default: [0.1, 0.3, 1.0, 2.0, 4.0, 8.0, 12.0, 20.0]}
+          v0: {type: array, minItems: 1, uniqueItems: true, items: {type: number}, default: [0.1, 2.0]}
+          damping_mass: {$ref: "#/definitions/damping_mass", default: body}
+      random:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          samples: {type: integer, minimum: 1, default: 50}
+          seed: {type: integer, minimum: 0, default: 2026}
+          slope: {$ref: "#/definitions/slope", default: 2.0}
+          damping_mass: {$ref: "#/definitions/damping_mass", default: body}
+          start_disc: {type: integer, minimum: 1, default: 21}
+          radius:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              mean: {type: number, exclusiveMinimum: 0, default: 0.04}
+              sd: {type: number, minimum: 0, default: 0.0}
+          gap:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              mean: {type: number, minimum: 0, default: 0.02}
+              sd: {type: number, minimum: 0, default: 0.0065}
+      recording:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          steady: {$ref: "#/definitions/incline_run", default: {slope: 1.0, damping_mass: reduced, t_max: 10.0}}
+          accelerating: {$ref: "#/definitions/incline_run", default: {slope: 6.0, damping_mass: reduced, t_max: 10.0}}
+      scene: {$ref: "#/definitions/overrides", default: {}}
