@@ -101,7 +101,7 @@ incline:                 # SPEC §9 / issue 12: inclined lines (docs/incline.md)
                          # the recordings
   t_max: 30.0            # simulated time per run (s); v-bar is measured on its second half
   row_length: 60.0       # base row ahead of the start (m): surface.count from it per base radius
-  methods: [dem]         # (a) solvers; event (matched restitution of each convention) once it takes slopes
+  methods: [dem, event]  # (a) solvers; event runs with the matched restitution of each convention
   conventions: [reduced, body]   # DEM damping_mass conventions of (a), (c), (d)
   slopes: [0.0, 0.1, 0.2, 0.3, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0]  # (a) theta (deg)
   level_v0: [1.0, 2.0]   # (b) level runs from faster starts: the horizontal law at higher speed

@@ -265,3 +265,24 @@ def test_slope_in_the_result_attributes():
     assert ds.attrs["gravity_x"] == pytest.approx(9.81 * math.sin(math.radians(2.0)))
     assert ds.attrs["gravity_y"] == pytest.approx(-9.81 * math.cos(math.radians(2.0)))
     assert "sin" in ds["U"].attrs["long_name"] or "slope" in ds["U"].attrs["long_name"]
+
+
+# --------------------------------------------------------------------------- DEM -> event
+@pytest.mark.parametrize("convention", ["body", "reduced"])
+def test_dem_approaches_the_event_solver_on_a_slope_as_g_grows(convention):
+    """SPEC §3 / §9.1: with matched restitution the DEM's steady v̄ on a 2° slope converges to
+    the exact event solver's as the contacts stiffen (measured: body 0.721, 0.802, 0.842 m/s at
+    G = 1e10, 1e11, 1e12 Pa against 0.877; reduced 0.8595, 0.8675, 0.8698 against 0.8723)."""
+    base = {"surface": {"slope": 2.0, "count": 400},
+            "contact": {"damping": 0.9, "damping_mass": convention},
+            "solver": {"t_max": 20.0, "restitution": "matched", "dt_safety": 0.02}}
+    ev = bumpsim.run({**base, "solver": {**base["solver"], "method": "event"}})
+    assert ev.attrs["regime"] == "steady"
+    diffs = []
+    for G in (1e10, 1e11, 1e12):
+        dem = bumpsim.run({**base, "contact": {**base["contact"], "shear_modulus": G}})
+        assert dem.attrs["regime"] == "steady", G
+        diffs.append(abs(dem.attrs["v_bar"] - ev.attrs["v_bar"]) / ev.attrs["v_bar"])
+    assert diffs[0] > diffs[1] > diffs[2], diffs
+    assert all(a / b >= 1.5 for a, b in zip(diffs, diffs[1:])), diffs
+    assert diffs[-1] < 0.05, diffs

@@ -224,7 +224,7 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {enum: [dem, event]}
-        default: [dem]
+        default: [dem, event]
       conventions:
         type: array
         minItems: 1
