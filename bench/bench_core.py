@@ -12,6 +12,13 @@ Writes ``bench/results/core.json`` and ``bench/results/core.md``.
   outputs are checked to be bitwise identical.
 - cost per step for 100, 10⁴ and 10⁶ base discs (the validation scene on a longer row): the
   kernel only (the scene's and ``disc_arrays``' O(N) set-up in Python is reported beside it).
+- friction (issue 13, ``bench/results/core_friction.{json,md}``; ``--friction-only`` runs just
+  this): steps/s of the rotating-body kernel with the shear contact (μ = 0.5, β_s = 0 and 0.5)
+  against the same kernel frictionless and against the frictionless disc kernel (the fast
+  path), on the validation disc and on a free C1B2 clump; the body kernel as it was before
+  friction (commit 5f0abc7, numba's default error model) is timed beside it and checked
+  bitwise against today's frictionless path. Fixed Δt and 3 s simulated without the rest test,
+  so every kernel takes the same steps.
 """
 from __future__ import annotations
 
@@ -22,7 +29,7 @@ import numpy as np
 
 from _common import (bumpsim, interleaved, kernel_args, machine, md_table, same_output,
                      write_json, write_text)
-from bumpsim.solvers import dem_disc as dem
+from bumpsim.solvers import dem_body, dem_disc as dem, driver
 
 SCENES = {
     "validation (β=0.5, v0=0.5)": {},
@@ -151,6 +158,118 @@ def substrate_scaling(repeats, counts):
     return rows
 
 
+BODY_BASELINE_COMMIT = "5f0abc7"
+FRICTION_DT = 5e-6          # s, every kernel of the friction benchmark
+FRICTION_T_MAX = 3.0        # s simulated, rest test off
+FRICTION_SCENES = {
+    "disc, validation (v0 = 0.5)": {},
+    "C1B2 free, crest start (v0 = 1)": {"body": {"shape": "clump", "clump": "C",
+                                                 "rotation": "free"},
+                                        "surface": {"clump": "B"}, "start": {"vx": 1.0}},
+}
+
+
+def body_baseline_kernel():
+    """The rotating-body kernel before friction (no shear contact, numba's default error
+    model), loaded from git history like :func:`baseline_kernel`."""
+    import importlib.util
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parent.parent
+    src = subprocess.run(["git", "show", f"{BODY_BASELINE_COMMIT}:bumpsim/solvers/dem_body.py"],
+                         cwd=root, check=True, capture_output=True, text=True).stdout
+    src = src.replace("cache=True", "cache=False").replace("from ..", "from bumpsim.")
+    src = src.replace("from .common", "from bumpsim.solvers.common")
+    path = Path(tempfile.mkdtemp()) / "baseline_dem_body.py"
+    path.write_text(src)
+    spec = importlib.util.spec_from_file_location("baseline_dem_body", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _body_args(scene):
+    a = driver.clump_arrays(scene)
+    touched0 = [int(np.searchsorted(scene.base_x, scene.x0, side="right") - 1)]
+    return driver.clump_kernel_args(a, scene, a["damp"], scene.x0, scene.y0, scene.theta0,
+                                    scene.vx0, scene.vy0, 0.0, touched0, FRICTION_DT,
+                                    FRICTION_T_MAX, 1e-3, driver.MAX_IMPACTS)
+
+
+def friction_cost(repeats):
+    """Steps/s of the frictional kernel against the frictionless paths (module docstring)."""
+    old = body_baseline_kernel()
+    # rest_speed: the smallest valid value, so the body kernel never rests (the disc kernel
+    # takes 0 = no rest test)
+    solver = {"dt": FRICTION_DT, "t_max": FRICTION_T_MAX, "rest_speed": 1e-300}
+    rows = []
+    for name, cfg in FRICTION_SCENES.items():
+        def scene(mu=0.0, beta_s=0.0):
+            c = {**cfg, "solver": solver, "contact": {"friction": mu, "shear_damping": beta_s}}
+            return bumpsim.load_scene(c)
+
+        base = _body_args(scene())
+        # the old kernel has no (friction, shear_coef, shear_damp) after the three mode codes
+        old_args = base[:19] + base[22:]
+        kernels = {"body kernel before friction (5f0abc7)": (old.run_clump, old_args),
+                   "body kernel, μ = 0": (dem_body.run_clump, base),
+                   "body kernel, μ = 0.5": (dem_body.run_clump, _body_args(scene(0.5))),
+                   "body kernel, μ = 0.5, β_s = 0.5": (dem_body.run_clump,
+                                                        _body_args(scene(0.5, 0.5)))}
+        if "disc" in name:
+            kernels = {"disc kernel (fast path)": (dem.run_disc, kernel_args(
+                scene(), dt=FRICTION_DT, t_max=FRICTION_T_MAX, rest_speed=0.0)), **kernels}
+        res = {k: {"wall": [], "cpu": [], "out": fn(*args)} for k, (fn, args) in kernels.items()}
+        for _ in range(repeats):
+            for k, (fn, args) in kernels.items():
+                t0, c0 = time.perf_counter(), time.thread_time()
+                res[k]["out"] = fn(*args)
+                res[k]["cpu"].append(time.thread_time() - c0)
+                res[k]["wall"].append(time.perf_counter() - t0)
+        o, n = res["body kernel before friction (5f0abc7)"]["out"], res["body kernel, μ = 0"]["out"]
+        identical = bool(n[7] == o[7] and n[6] == o[6] and np.array_equal(n[0][:n[1]], o[0][:o[1]])
+                         and np.array_equal(n[2][:n[3]], o[2][:o[3]]))
+        frictionless = float(np.median(res["body kernel, μ = 0"]["cpu"]))
+        fast = float(np.median(res["disc kernel (fast path)"]["cpu"])) if "disc" in name else None
+        for k, r in res.items():
+            steps = int(r["out"][7])
+            cpu = float(np.median(r["cpu"]))
+            rows.append({"scene": name, "kernel": k, "steps": steps,
+                         "steps_per_s_cpu": steps / cpu,
+                         "steps_per_s_wall": steps / float(np.median(r["wall"])),
+                         "cost_vs_body_frictionless": cpu / frictionless,
+                         "cost_vs_disc_fast_path": cpu / fast if fast else None,
+                         "bitwise_before_vs_mu0": identical})
+            print(f"{name:34s} {k:36s} {steps / cpu:.3g} steps/s (CPU)  x{cpu / frictionless:.2f}"
+                  f" of μ=0 body" + (f", x{cpu / fast:.2f} of the disc kernel" if fast else ""),
+                  flush=True)
+    return rows
+
+
+def friction_markdown(res) -> str:
+    m = res["machine"]
+    out = [f"# Frictional kernel benchmark (issue 13)\n\n{m['cpu']}, {m['logical_cpus']} logical "
+           f"CPUs, load average {m['load_average'][0]:.2f} at start, "
+           f"{m['load_average_end'][0]:.2f} at the end; numba {m['numba']}; {res['repeats']} "
+           f"interleaved repeats, medians of thread CPU time. Δt = {FRICTION_DT} s, "
+           f"{FRICTION_T_MAX} s simulated without the rest test (same steps for every kernel). "
+           "Cost = CPU time per run relative to the frictionless body kernel / to the disc "
+           "kernel.\n"]
+    rows = [(r["scene"], r["kernel"], f"{r['steps']:,}", f"{r['steps_per_s_cpu']:.3g}",
+             f"{r['steps_per_s_wall']:.3g}", f"{r['cost_vs_body_frictionless']:.2f}",
+             "" if r["cost_vs_disc_fast_path"] is None else f"{r['cost_vs_disc_fast_path']:.2f}")
+            for r in res["friction"]]
+    out.append(md_table(["scene", "kernel", "steps", "steps/s (CPU)", "steps/s (wall)",
+                         "cost / body μ=0", "cost / disc kernel"], rows))
+    same = all(r["bitwise_before_vs_mu0"] for r in res["friction"])
+    out.append(f"\nBody kernel before friction vs today's at μ = 0: "
+               f"{'bitwise identical' if same else 'DIFFERENT'} (samples, collisions, status, "
+               "steps).\n")
+    return "\n".join(out)
+
+
 def markdown(res) -> str:
     m = res["machine"]
     out = [f"# Core kernel benchmark\n\n{m['cpu']}, {m['logical_cpus']} logical CPUs, load "
@@ -178,9 +297,17 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeats", type=int, default=7)
     p.add_argument("--quick", action="store_true", help="3 repeats, N up to 10^5")
+    p.add_argument("--friction-only", action="store_true",
+                   help="only the frictional kernel's section (core_friction.{json,md})")
     a = p.parse_args(argv)
     repeats = 3 if a.quick else a.repeats
     counts = [100, 10_000, 100_000] if a.quick else [100, 10_000, 1_000_000]
+    fres = {"machine": machine(), "repeats": repeats, "friction": friction_cost(repeats)}
+    fres["machine"]["load_average_end"] = list(__import__("os").getloadavg())
+    write_json(fres, "core_friction.json")
+    print(f"wrote {write_text(friction_markdown(fres), 'core_friction.md')}")
+    if a.friction_only:
+        return fres
     res = {"machine": machine(), "repeats": repeats}
     res["before_after"] = before_after(repeats)
     res["scaling"] = substrate_scaling(repeats, counts)

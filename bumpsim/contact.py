@@ -184,3 +184,55 @@ def kawaguchi_restitution(damping: float) -> float:
     """The restitution the paper's analytical model uses (eq. 21, sign typo fixed, SPEC §3):
     ``e = exp(-βπ/√(1-β²))``."""
     return math.exp(-damping * math.pi / math.sqrt(1.0 - damping * damping))
+
+
+# --------------------------------------------------------------------------------------------
+# Tangential sub-model (SPEC §9.2, paper Fig. 2: PFC2D's Hertz shear spring, Coulomb slider,
+# shear dashpot). Stateless: the kernel keeps each contact's spring force as its history.
+# --------------------------------------------------------------------------------------------
+
+def shear_ratio(poisson: float) -> float:
+    """``κ = k_s/k_n = 2(1−ν)/(2−ν)``: Hertz–Mindlin's ratio of the tangential to the normal
+    tangent stiffness (``8 G* a`` over ``2 E* a``, one material); the linear law's shear
+    stiffness is ``κ k_n`` (docs/friction.md)."""
+    return 2.0 * (1.0 - poisson) / (2.0 - poisson)
+
+
+def shear_coefficient(law: str, shear_modulus: float, poisson: float, r1, r2, stiffness=None):
+    """Coefficient of :func:`shear_stiffness` for two discs of one material (elementwise).
+
+    Hertz: ``4 G √R*/(2−ν)`` (N/m^1.5), so that ``k_s = coef √δ`` equals PFC's
+    ``2 (3 G² (1−ν) R̄)^{1/3}/(2−ν) · F_n^{1/3}`` at ``F_n = K δ^{3/2}``, ``R̄ = 2R*`` (and
+    Mindlin's ``8 G* a``, ``G* = G/(2(2−ν))``, ``a = √(R* δ)``). Linear: ``κ k_n`` (N/m) with
+    :func:`shear_ratio`; ``stiffness`` = k_n.
+    """
+    if law == "hertz":
+        r_star = r1 * r2 / (r1 + r2)
+        return 4.0 * shear_modulus * np.sqrt(r_star) / (2.0 - poisson)
+    return shear_ratio(poisson) * stiffness * np.ones(np.broadcast(r1, r2).shape)
+
+
+@numba.njit(cache=True, inline="always")
+def shear_stiffness(law, coef, overlap):
+    """Tangential stiffness ``k_s`` (N/m) at ``overlap`` δ: ``coef √δ`` (Hertz–Mindlin, PFC's
+    Hertz shear stiffness, :func:`shear_coefficient`) or ``coef`` (linear)."""
+    if law == LAW_HERTZ:
+        return coef * math.sqrt(overlap)
+    return coef
+
+
+@numba.njit(cache=True, inline="always")
+def coulomb_spring(f_old, k_s, slip, f_limit):
+    """Incremental shear spring with the Coulomb limit (SPEC §9.2, PFC's form).
+
+    Trial force ``f_old − k_s·slip`` (``slip`` = tangential displacement of the contact point
+    over the step, m), capped at ``|f| <= f_limit = μ F_n^h``. Returns ``(f, sliding,
+    slip_work)``: beyond the cap the contact slides by ``(f − f_trial)/k_s`` more than its
+    spring, dissipating ``f_limit (|f_trial| − f_limit)/k_s ≥ 0`` (J).
+    """
+    f = f_old - k_s * slip
+    if f > f_limit or f < -f_limit:
+        capped = f_limit if f > 0.0 else -f_limit
+        work = f_limit * (abs(f) - f_limit) / k_s if f_limit > 0.0 else 0.0
+        return capped, True, work
+    return f, False, 0.0

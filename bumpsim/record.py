@@ -15,7 +15,8 @@ under a second. Entities (``<case>`` = the case name, sanitised to ``[A-Za-z0-9_
     world/<case>/outline     the same circles as outlines (every case visible where they overlap)
     world/<case>/spoke       line from the centre, at angle theta (shows the rotation)
     world/<case>/force       arrow from the centre: total contact force x force_scale (m per N)
-    plots/<q>/<case>         scalars, q in vx vy omega E_k E_s U E_beta E_t
+    plots/<q>/<case>         scalars, q in vx vy omega E_k E_s U E_beta E_t (and E_mu E_shear
+                             of a run with friction)
     description              markdown: cases, colours, force scale
 
 All time-varying data is on the ``sim_time`` timeline (a duration, seconds of simulated time).
@@ -37,16 +38,18 @@ TIMELINE = "sim_time"
 SERIES = (
     ("vx", "v_x", "m/s"), ("vy", "v_y", "m/s"), ("omega", "ω", "rad/s"),
     ("E_k", "E_k", "J"), ("E_s", "E_s", "J"), ("U", "U", "J"), ("E_beta", "E_β", "J"),
-    ("E_t", "E_t", "J"),
+    ("E_mu", "E_μ", "J"), ("E_shear", "E_shear", "J"), ("E_t", "E_t", "J"),
 )
-ENERGIES = ("E_k", "E_s", "U", "E_beta", "E_t")
+#: energies plotted together (E_mu, E_shear exist with friction only, SPEC §9.2)
+ENERGIES = ("E_k", "E_s", "U", "E_beta", "E_mu", "E_shear", "E_t")
 
 #: case colours (tab10), RGB
 CASE_COLORS = ((31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189),
                (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207))
 #: energy colours when a recording holds a single case (all energies in one plot)
 ENERGY_COLORS = {"E_k": (31, 119, 180), "E_s": (255, 127, 14), "U": (44, 160, 44),
-                 "E_beta": (214, 39, 40), "E_t": (40, 40, 40)}
+                 "E_beta": (214, 39, 40), "E_mu": (148, 103, 189), "E_shear": (140, 86, 75),
+                 "E_t": (40, 40, 40)}
 SUBSTRATE_COLOR = (150, 150, 150, 255)
 
 REQUIRED_VARS = ("x", "y", "base_x", "base_r")
@@ -203,15 +206,19 @@ def _blueprint(cases, bounds):
         visual_bounds=rrb.VisualBounds2D(x_range=bounds[0], y_range=bounds[1]))
     left = rrb.Vertical(scene, rrb.TextDocumentView(origin="description", name="about"),
                         row_shares=[3, 1])
+    # only the series some case has (E_mu, E_shear: runs with friction)
+    series = [(q, label, unit) for q, label, unit in SERIES
+              if any(q in ds.variables for _, _, ds in cases)]
     views = [rrb.TimeSeriesView(origin=f"plots/{q}", name=f"{label} ({unit})")
-             for q, label, unit in SERIES if q not in ENERGIES]
+             for q, label, unit in series if q not in ENERGIES]
     if multi:
         views.append(rrb.Tabs(*[rrb.TimeSeriesView(origin=f"plots/{q}", name=f"{label} ({unit})")
-                                for q, label, unit in SERIES if q in ENERGIES],
+                                for q, label, unit in series if q in ENERGIES],
                               name="energies"))
     else:
         views.append(rrb.TimeSeriesView(origin="plots", contents=[f"plots/{q}/**"
-                                                                   for q in ENERGIES],
+                                                                   for q, _, _ in series
+                                                                   if q in ENERGIES],
                                         name="energies (J)"))
     right = rrb.Vertical(*views)
     return rrb.Blueprint(rrb.Horizontal(left, right, column_shares=[3, 2]),

@@ -37,6 +37,13 @@ VARIABLES = {
                "(x - x0) sin(slope)) (SPEC 9.1)"),
     "E_beta": ("J", "cumulative energy dissipated by the dashpots (or at rigid impacts)"),
     "E_t": ("J", "total energy E_k + E_s + U + E_beta (eq. 41)"),
+    # with friction (SPEC §9.2, docs/friction.md)
+    "E_mu": ("J", "cumulative slip work at the Coulomb limit (friction dissipation)"),
+    "E_shear": ("J", "work done on the shear springs (their stored energy, plus what the "
+                     "incremental spring law did not return at separation)"),
+    "rolling_time": ("s", "cumulative time in contact with no contact sliding (rolling or "
+                          "sticking)"),
+    "sliding_time": ("s", "cumulative time with at least one contact at the Coulomb limit"),
     "S": ("m", "horizontal displacement from the start, x - x_start"),
     "contact_force_x": ("N", "x of the total contact force on the moving body"),
     "contact_force_y": ("N", "y of the total contact force on the moving body"),
@@ -117,7 +124,14 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
     for name in ("x", "y", "vx", "vy", "omega", "theta", "E_k", "E_s", "U", "E_beta",
                  "contact_force_x", "contact_force_y"):
         data[name] = _var("time", s[name], name)
-    data["E_t"] = _var("time", s["E_k"] + s["E_s"] + s["U"] + s["E_beta"], "E_t")
+    e_t = s["E_k"] + s["E_s"] + s["U"] + s["E_beta"]
+    if "E_mu" in s:               # friction: the slip work and the shear springs' work
+        for name in ("E_mu", "E_shear", "rolling_time", "sliding_time"):
+            data[name] = _var("time", s[name], name)
+        e_t = e_t + s["E_mu"] + s["E_shear"]
+    data["E_t"] = _var("time", e_t, "E_t")
+    if "E_mu" in s:
+        data["E_t"].attrs["long_name"] = "total energy E_k + E_s + U + E_beta + E_mu + E_shear"
     x_start = float(traj.extra_attrs.get("x_start", scene.x0))   # a settled start may move
     data["S"] = _var("time", s["x"] - x_start, "S")
     for name, values in traj.collisions.items():
@@ -151,6 +165,8 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
 
     e_t = ds["E_t"].values
     e_k0 = 0.5 * scene.body_mass * (scene.vx0 ** 2 + scene.vy0 ** 2)
+    if scene.omega0:              # a start spinning (start.omega): E_k(0) includes ½ I ω0²
+        e_k0 += 0.5 * float(traj.extra_attrs["body_inertia"]) * scene.omega0 ** 2
     dev = float(np.max(np.abs(e_t - e_t[0]))) if len(e_t) else 0.0
     # relative to E_k(0) (SPEC §8.2) unless E_k(0) is negligible against the potential energy
     # the body can exchange (m g y0): then a ratio would be meaningless (v0 = 1e-6 gives 1e5)

@@ -146,16 +146,22 @@ class Scene:
     base_clump: object = None   #: base clump template, area-equivalent radius 1 (None: discs)
     start_trough: int = 0       #: 1-based trough k of a trough start (0: start on a disc top)
     theta0: float = 0.0         #: initial angle of a clump body (rad, anticlockwise)
+    omega0: float = 0.0         #: initial angular velocity (rad/s, anticlockwise; start.omega)
     #: per base disc: is the top of its centroid circle on the centroid profile? (computed once)
     on_envelope: np.ndarray = None
 
     @property
     def uses_clump_kernel(self) -> bool:
         """True when the scene needs the rotating-body kernel :mod:`bumpsim.solvers.dem_body`
-        (clump body, clump base or a trough start); plain disc scenes keep the fast disc
-        kernel :mod:`bumpsim.solvers.dem_disc`."""
+        (clump body, clump base, a trough start, or friction: SPEC §9.2); plain frictionless
+        disc scenes keep the fast disc kernel :mod:`bumpsim.solvers.dem_disc`."""
         return (self.body_clump is not None or self.base_clump is not None
-                or self.start_trough > 0)
+                or self.start_trough > 0 or self.friction > 0.0)
+
+    @property
+    def friction(self) -> float:
+        """Coulomb μ (``contact.friction``; 0: frictionless, SPEC §9.2)."""
+        return float(self.config["contact"]["friction"])
 
     @property
     def rotation(self) -> str:
@@ -387,8 +393,37 @@ def _make_scene(config: dict, base_x, radii, start_index: int, x0: float, y0: fl
     return scene
 
 
+def _check_friction(config: dict) -> None:
+    """Friction needs the DEM solver (SPEC §9.2: the rigid models are frictionless)."""
+    mu = config["contact"]["friction"]
+    method = config["solver"]["method"]
+    if mu > 0 and method != "dem":
+        raise SceneError(f"contact.friction = {mu!r}: friction needs solver.method: dem (the "
+                         f"rigid solvers are frictionless; here solver.method = {method!r})")
+
+
+def _check_spin(scene: Scene) -> Scene:
+    """``start.omega`` only where the rotation is integrated (a frictionless disc or a
+    restricted clump would silently keep it at 0)."""
+    omega = scene.config["start"].get("omega")
+    if omega is None:
+        return scene
+    from .clumps import make_clump
+
+    shape = scene.body_clump if scene.body_clump is not None else make_clump(
+        "A", scene.body_radius)
+    spins = (scene.friction > 0 and (scene.body_clump is None or scene.rotation == "free")) \
+        or (scene.rotation == "free" and shape.lever > 0)
+    if not spins:
+        raise SceneError(f"start.omega = {omega!r}: this body does not spin (a frictionless disc, "
+                         "or rotation: restricted); set contact.friction > 0 or use a free clump")
+    scene.omega0 = float(omega)
+    return scene
+
+
 def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> Scene:
     body, surf, start = config["body"], config["surface"], config["start"]
+    _check_friction(config)
     radii, gaps = _resolve_surface(surf, base_dir)
     if len(gaps) != len(radii) - 1:
         raise SceneError(f"surface: {len(radii)} radii need {len(radii) - 1} gaps, "
@@ -412,10 +447,12 @@ def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> S
     if "settle" in start and trough is None:
         raise SceneError("start.settle is only used with start.trough")
     if trough is not None or body_kind is not None or base_kind not in (None, "A"):
-        return _resolve_clump_scene(config, base_x, radii, body_kind, base_kind, given_disc)
+        return _check_spin(_resolve_clump_scene(config, base_x, radii, body_kind, base_kind,
+                                                given_disc))
     start_index, on_env = _start_disc(start, base_x, radii, r)
-    return _make_scene(config, base_x, radii, start_index, float(base_x[start_index]),
-                       r + float(radii[start_index]), on_env)
+    return _check_spin(_make_scene(config, base_x, radii, start_index,
+                                   float(base_x[start_index]), r + float(radii[start_index]),
+                                   on_env))
 
 
 def _resolve_clump_scene(config: dict, base_x, radii, body_kind, base_kind,

@@ -105,7 +105,7 @@ def test_real_recording(real, tmp_path):
                 "/world/dem/force", "/world/dem/path", "/description"):
         assert ent in rec, ent
     for q, _, _ in SERIES:
-        assert f"/plots/{q}/dem" in rec, q
+        assert (f"/plots/{q}/dem" in rec) == (q in real.variables), q   # E_mu: friction only
     assert RrdReader(str(out)).blueprints(), "default blueprint missing"
 
     # substrate: static, at (base_x, 0) with radius base_r
@@ -287,5 +287,21 @@ def test_cli_entry_point_exit_code(tmp_path):
 
 def test_energy_names_single_case(tmp_path):
     rec = read_rrd(record(synthetic(n=50), tmp_path / "e.rrd"))
-    names = {q: rec[f"/plots/{q}/dem"]["static"]["SeriesLines:names"][0] for q in ENERGIES}
+    names = {q: rec[f"/plots/{q}/dem"]["static"]["SeriesLines:names"][0] for q in ENERGIES
+             if f"/plots/{q}/dem" in rec}
     assert names["E_beta"] == "E_β" and len(set(names.values())) == 5
+    assert "/plots/E_mu/dem" not in rec          # frictionless: no slip-work series
+
+
+def test_friction_recording_shows_the_spin(tmp_path):
+    """A disc with friction rolls: the spoke turns with θ (clockwise rolling to +x) and the
+    slip work and shear spring energies are plotted (SPEC §9.2)."""
+    ds = bumpsim.run({"surface": {"count": 30}, "contact": {"friction": 0.5},
+                      "solver": {"t_max": 0.5}})
+    rec = read_rrd(record(ds, tmp_path / "f.rrd", fps=50))
+    assert "/plots/E_mu/dem" in rec and "/plots/E_shear/dem" in rec
+    strips = rec["/world/dem/spoke"]["LineStrips2D:strips"]
+    angles = [np.arctan2(*(np.array(st[0][1]) - np.array(st[0][0]))[::-1]) for st in strips]
+    th = ds["theta"].values[frame_indices(ds["t"].values, 50)]
+    np.testing.assert_allclose(np.unwrap(angles), th, atol=1e-5)
+    assert th[-1] < -0.5                         # turned clockwise by more than 0.5 rad

@@ -65,6 +65,9 @@ properties:
       dashpot: {enum: [full, no_tension], default: full}
       dashpot_stiffness: {enum: [tangent, secant], default: tangent}
       damping_mass: {enum: [reduced, body], default: reduced}
+      # Coulomb friction and rolling (SPEC §9.2, docs/friction.md); 0 = the paper's frictionless model
+      friction: {type: number, minimum: 0, default: 0.0, description: "Coulomb friction coefficient μ (limit on the elastic normal force); > 0 runs the rotating-body kernel, the body spins"}
+      shear_damping: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.0, description: "critical damping ratio β_s of the shear dashpot (off while sliding); used only with friction > 0"}
   start:
     type: object
     additionalProperties: false
@@ -74,6 +77,7 @@ properties:
       disc_policy: {enum: [exact, next_on_envelope], default: exact}
       vx: {type: number, default: 0.5, description: "initial horizontal velocity v0 (m/s)"}
       trough: {type: integer, minimum: 1, description: "start at rest in the trough between base discs k and k+1 (exclusive with disc); no default"}
+      omega: {type: number, description: "initial angular velocity (rad/s, anticlockwise positive); only where the rotation is integrated (friction > 0, or a free clump); no default"}
       settle: {type: boolean, description: "trough start: let the body settle at rest (beta 0.9) before v0 is applied (default true)"}
   solver:
     type: object

@@ -1,5 +1,6 @@
 """The rotating-body DEM kernel: a moving clump (translation + rotation) over fixed base
-clumps (paper §4.8, SPEC §2, §5). Friction, spin and slopes (SPEC §9) are to be added here.
+clumps (paper §4.8, SPEC §2, §5), and every body with Coulomb friction (SPEC §9.2: a disc is
+the one-disc clump A; the shear contact's pieces are in :mod:`bumpsim.solvers.shear`).
 
 Arrays in, arrays out; no scene objects, no I/O. The contact laws are the inlined stateless
 ones of :mod:`bumpsim.contact` (the package keys numba's cache on a hash of all its sources,
@@ -47,17 +48,25 @@ from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
 from .common import (ENERGY_GROWTH_TOL, N_COLL, N_IMPACT, N_SAMPLE, below_crests,
                      close_collision, closing_kick, contact_buffers, gravity_terms, growth_limit, grown, move_pointer, open_collision, peak_strain,
                      potential, record_impact, rest_clock, write_sample)
+from .shear import N_DIAG, N_FRICTION, closing_kick_shear, shear_springs
 
 MAX_CONTACTS = 64
+#: numba options of every function here: ``error_model='numpy'`` (no Python division checks: a
+#: 0/0 gives NaN, which the health check turns into ``unstable``) lets LLVM inline the contact
+#: search into the time loop — 10x faster than the default, bitwise the same numbers
+_JIT = dict(cache=True, error_model="numpy")
 
 
-@numba.njit(cache=True)
+@numba.njit(**_JIT)
 def _contacts(x, y, ox, oy, orad, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er,
               stiff, damp, law, stiff_mode, tol,
-              cj, ca, cb, nx, ny, lev, ovl, fe, cc, kk):
+              cj, ca, cb, nx, ny, lev, lt, ovl, fe, cc, kk):
     """Contacts of the body (centre of mass (x, y), rotated disc offsets ox, oy, radii orad)
     with the base clumps lo[i]..hi[i]. ``tol`` > 0 also accepts pairs up to that relative gap
-    (zero-overlap pairs, used once at the start). Returns the count, or -1 on overflow."""
+    (zero-overlap pairs, used once at the start). Per contact: base clump, body disc, base
+    disc, normal, normal lever ``L = o_a × n``, tangential lever ``ρ_c·n = o_a·n − r_a`` (the
+    contact point on the body disc's surface, SPEC §9.2), overlap, elastic force, dashpot
+    coefficient, stiffness. Returns the count, or -1 on overflow."""
     nc = 0
     na = ox.shape[0]
     for j in range(lo[i], hi[i] + 1):
@@ -94,6 +103,7 @@ def _contacts(x, y, ox, oy, orad, i, lo, hi, cx, creach, cbound, cstart, ex, ey,
                     nx[nc] = dx / d
                     ny[nc] = dy / d
                     lev[nc] = ox[a] * dy / d - oy[a] * dx / d
+                    lt[nc] = (ox[a] * dx + oy[a] * dy) / d - orad[a]
                     ovl[nc] = delta
                     k = stiff[a, b]
                     kk[nc] = k
@@ -103,7 +113,7 @@ def _contacts(x, y, ox, oy, orad, i, lo, hi, cx, creach, cbound, cstart, ex, ey,
     return nc
 
 
-@numba.njit(cache=True)
+@numba.njit(**_JIT)
 def _height(x, th, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er, bx, by, brad):
     """Rigid contact height: the lowest centre-of-mass height of the body at horizontal
     position x and angle th with no overlap (the body lowered vertically onto the substrate);
@@ -131,7 +141,7 @@ def _height(x, th, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er, bx, by, br
     return best
 
 
-@numba.njit(cache=True)
+@numba.njit(**_JIT)
 def _at_local_min(x, th, rotate, probe_x, probe_th, tilt, i, lo, hi, cx, creach, cbound,
                   cstart, ex, ey, er, bx, by, brad):
     """Is (x, th) a local minimum of the potential of the rigidly resting body (probes
@@ -153,7 +163,7 @@ def _at_local_min(x, th, rotate, probe_x, probe_th, tilt, i, lo, hi, cx, creach,
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(**_JIT)
 def _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia, hdt, gxdt2, gydt2):
     """Closing kick with rotation: solve (M + Δt/2 C) u = M (u_half − g Δt/2 ŷ) + Δt/2 Σ F_e Jᵀ
     for u = (v_x, v_y, ω) (3×3 symmetric positive definite, Cramer's rule)."""
@@ -195,10 +205,11 @@ def _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia, hdt, gxdt2
     return u1, u2, u3
 
 
-@numba.njit(cache=True)
+@numba.njit(**_JIT)
 def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
               crest_left, crest_right, bx, by, brad,
-              law, stiff_mode, dashpot_mode, mass, inertia, rotate, gx, gy, y_floor,
+              law, stiff_mode, dashpot_mode, friction, shear_coef, shear_damp,
+              mass, inertia, rotate, gx, gy, y_floor,
               x0, y0, th0, vx0, vy0, w0, touched0, dt, t_max, output_every,
               rest_speed, rest_time, max_impacts, local_min_test, probe_x, probe_th):
     """Integrate one clump over fixed base clumps until rest, ``t_max`` or failure.
@@ -223,16 +234,33 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         (:func:`bumpsim.solvers.common.growth_limit`, shared with the disc kernel);
     touched0 : base clumps (0-based) that count as already touched at the start;
     local_min_test : rest also needs (x, θ) to be a local minimum of the rigid contact height
-        (:func:`_at_local_min`, probe steps ``probe_x`` m and ``probe_th`` rad).
+        (:func:`_at_local_min`, probe steps ``probe_x`` m and ``probe_th`` rad);
+    friction : Coulomb μ (SPEC §9.2); 0 skips the shear contact entirely (the frictionless
+        kernel, bitwise); shear_coef : (n_body_discs, n_base_discs) coefficient of the shear
+        stiffness of each pair (:func:`bumpsim.contact.shear_stiffness`); shear_damp :
+        ``2 β_s √m_c`` per base clump.
+
+    Shear contact (docs/friction.md): per pair (a, b) the spring force F_s (along
+    ``t = (−n_y, n_x)``) and the previous tangential row ``J_t`` are kept from onset to
+    separation; the slip increment is ``Δs = ½(J_t,n + J_t,n+1)·u_{n+½} Δt`` (half-step
+    velocity, mid-step row: second order), the trial force ``F_s − k_s Δs`` is capped at
+    ``μ F_n^h`` (:func:`bumpsim.contact.coulomb_spring`), the shear dashpot (off while sliding)
+    is implicit in the closing kick with the normal one (:func:`_kick_friction`). Ledger:
+    ``E_mu`` (slip work), the shear dashpot in ``E_β``, ``E_shear`` = the work the scheme's
+    spring forces take from the body (trapezoidal over the two half kicks) minus the slip work.
 
     Returns
     -------
-    samples (n_s, 13), n_s, collisions (N, 8), n_c, impacts (max_impacts, 4), n_i, status, steps
+    samples (n_s, 13), n_s, collisions (N, 8), n_c, impacts (max_impacts, 4), n_i, status, steps,
+    friction samples (n_s, N_FRICTION: E_mu, E_shear, rolling_time, sliding_time), diagnostics
+    (N_DIAG; zero without friction)
     """
     n = cx.shape[0]
     na = bx.shape[0]
     n_out = int(t_max / output_every) + 3
     samples = np.zeros((n_out, N_SAMPLE))
+    fsamples = np.zeros((n_out if friction > 0.0 else 0, N_FRICTION))
+    diag = np.zeros(N_DIAG)
     colls = np.zeros((n, N_COLL))
     impacts = np.zeros((max_impacts, N_IMPACT))
     touched = np.zeros(n, dtype=np.bool_)
@@ -243,8 +271,20 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     cb = np.zeros(MAX_CONTACTS, dtype=np.int64)
     nx, ny, ovl, fe, cc, on = contact_buffers(MAX_CONTACTS)
     lev = np.zeros(MAX_CONTACTS)
+    lt = np.zeros(MAX_CONTACTS)
     kk = np.zeros(MAX_CONTACTS)
     prev_key = np.zeros(MAX_CONTACTS, dtype=np.int64)
+    # shear contact: this step's spring force, shear dashpot coefficient and sliding flag per
+    # contact, and the history of the previous step's contacts (same order as prev_key)
+    fric = friction > 0.0
+    fs = np.zeros(MAX_CONTACTS)
+    cs = np.zeros(MAX_CONTACTS)
+    sl = np.zeros(MAX_CONTACTS, dtype=np.bool_)
+    p_fs = np.zeros(MAX_CONTACTS)
+    p_nx = np.zeros(MAX_CONTACTS)
+    p_ny = np.zeros(MAX_CONTACTS)
+    p_lt = np.zeros(MAX_CONTACTS)
+    p_sl = np.zeros(MAX_CONTACTS, dtype=np.bool_)
     n_base = ex.shape[0]
     ox = np.zeros(na)
     oy = np.zeros(na)
@@ -273,15 +313,19 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         i += 1
     # pairs touching (within round-off) at the start are not impacts
     n_prev = _contacts(x, y, ox, oy, brad, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er,
-                       stiff, damp, law, stiff_mode, 1e-9, cj, ca, cb, nx, ny, lev, ovl, fe,
+                       stiff, damp, law, stiff_mode, 1e-9, cj, ca, cb, nx, ny, lev, lt, ovl, fe,
                        cc, kk)
     if n_prev < 0:
         n_prev = 0
     for k in range(n_prev):
         prev_key[k] = ca[k] * n_base + cb[k]
         touched[cj[k]] = True
+        p_nx[k] = nx[k]       # the shear springs start unloaded (p_fs = 0)
+        p_ny[k] = ny[k]
+        p_lt[k] = lt[k]
     nc = _contacts(x, y, ox, oy, brad, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er,
-                   stiff, damp, law, stiff_mode, 0.0, cj, ca, cb, nx, ny, lev, ovl, fe, cc, kk)
+                   stiff, damp, law, stiff_mode, 0.0, cj, ca, cb, nx, ny, lev, lt, ovl, fe, cc,
+                   kk)
     if nc < 0:
         nc = 0
     fx = 0.0
@@ -300,6 +344,14 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         power += (f - fe[k]) * vn
         e_s += strain_energy(law, kk[k], ovl[k])
     e_beta = 0.0
+    e_mu = 0.0            # slip work at the Coulomb limit
+    e_sh = 0.0            # work done on the shear springs
+    t_roll = 0.0          # time in contact with no contact sliding, time with one sliding
+    t_slide = 0.0
+    n_slide = 0
+    qsx = 0.0             # generalised shear spring force of the last evaluation (zero at t = 0)
+    qsy = 0.0
+    qst = 0.0
     e_0 = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w + e_s   # ledger, U = 0
     e_limit = growth_limit(e_0, w_y, y0, y_floor)
     slope_tol = ENERGY_GROWTH_TOL * abs(w_x)   # the guard grows along a slope (0 when level)
@@ -323,6 +375,11 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                 write_sample(samples, n_s, t, x, y, vx, vy, w, th,
                              0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w, e_s,
                              potential(w_x, w_y, x, y, x0, y0), e_beta, fx, fy)
+                if fric:
+                    fsamples[n_s, 0] = e_mu
+                    fsamples[n_s, 1] = e_sh
+                    fsamples[n_s, 2] = t_roll
+                    fsamples[n_s, 3] = t_slide
                 n_s += 1
             next_out += output_every
         if status != RUNNING:
@@ -355,14 +412,24 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             status = OFF_SUBSTRATE
         # ---- forces at the new position, implicit dashpot
         nc = _contacts(x, y, ox, oy, brad, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er,
-                       stiff, damp, law, stiff_mode, 0.0, cj, ca, cb, nx, ny, lev, ovl, fe,
+                       stiff, damp, law, stiff_mode, 0.0, cj, ca, cb, nx, ny, lev, lt, ovl, fe,
                        cc, kk)
         overflow = nc < 0
         if overflow:
             nc = 0
         for k in range(nc):
             on[k] = True
-        if rotate:
+        de_mu = 0.0
+        if fric:
+            # shear springs (SPEC §9.2) from the pairs' history, then the closing kick with both
+            # dashpots implicit (bumpsim.solvers.shear)
+            de_mu, n_slide = shear_springs(nc, ca, cb, cj, n_base, prev_key, n_prev, p_fs,
+                                           p_nx, p_ny, p_lt, p_sl, nx, ny, lt, ovl, fe, law,
+                                           shear_coef, shear_damp, friction, dt, vhx, vhy,
+                                           whz, fs, sl, cs, diag)
+            vx, vy, w = closing_kick_shear(vhx, vhy, whz, nc, nx, ny, lev, lt, fe, cc, fs, cs,
+                                           on, mass, inertia, rotate, hdt, gxdt2, gydt2)
+        elif rotate:
             vx, vy, w = _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia,
                                hdt, gxdt2, gydt2)
         else:
@@ -378,7 +445,11 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                             changed = True
                 if not changed:
                     break
-                if rotate:
+                if fric:
+                    vx, vy, w = closing_kick_shear(vhx, vhy, whz, nc, nx, ny, lev, lt, fe, cc,
+                                                   fs, cs, on, mass, inertia, rotate, hdt,
+                                                   gxdt2, gydt2)
+                elif rotate:
                     vx, vy, w = _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass,
                                        inertia, hdt, gxdt2, gydt2)
                 else:
@@ -389,6 +460,9 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         power_new = 0.0
         e_s = 0.0
         bad = overflow
+        qsx_new = 0.0
+        qsy_new = 0.0
+        qst_new = 0.0
         for k in range(nc):
             vn = -(vx * nx[k] + vy * ny[k] + w * lev[k])
             f = fe[k] + cc[k] * vn if on[k] else 0.0
@@ -400,8 +474,34 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             e_s += strain_energy(law, kk[k], ovl[k])
             if ovl[k] > 0.5 * min(brad[ca[k]], er[cb[k]]):
                 bad = True
+            if fric:
+                vt = -vx * ny[k] + vy * nx[k] + w * lt[k]
+                ft = fs[k] - cs[k] * vt        # spring + shear dashpot, along t
+                fx -= ft * ny[k]
+                fy += ft * nx[k]
+                qsx_new -= fs[k] * ny[k]
+                qsy_new += fs[k] * nx[k]
+                if rotate:
+                    tq += ft * lt[k]
+                    qst_new += fs[k] * lt[k]
+                power_new += cs[k] * vt * vt
         e_beta += 0.5 * dt * (power + power_new)
         power = power_new
+        if fric:
+            # the work the body does on the shear springs in this step, as the scheme applies
+            # their forces (the old ones in the opening, the new ones in the closing half kick):
+            # the slip work goes to E_mu, the rest into the springs
+            w_body = hdt * (vhx * (qsx + qsx_new) + vhy * (qsy + qsy_new)
+                            + whz * (qst + qst_new))
+            e_mu += de_mu
+            e_sh += -w_body - de_mu
+            qsx = qsx_new
+            qsy = qsy_new
+            qst = qst_new
+            if n_slide > 0:
+                t_slide += dt
+            elif nc > 0:
+                t_roll += dt
 
         # ---- contact bookkeeping: impacts (pair onsets), primary collisions (new clumps)
         for k in range(nc):
@@ -420,10 +520,10 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             if not touched[j]:
                 touched[j] = True
                 if pend >= 0:
-                    close_collision(colls, pend, vx, e_beta)
+                    close_collision(colls, pend, vx, e_beta + e_mu)
                 open_collision(colls, n_c, t, x, j + 1, math.atan2(y, x - cx[j]), x_old_vx,
                                0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w
-                               + e_s + potential(w_x, w_y, x, y, x0, y0), e_beta)
+                               + e_s + e_sh + potential(w_x, w_y, x, y, x0, y0), e_beta + e_mu)
                 pend = n_c
                 pend_clump = j
                 pend_seen_out = False
@@ -440,21 +540,27 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                 if vn < 0.0:
                     pend_seen_out = True
                 elif pend_seen_out:
-                    close_collision(colls, pend, vx, e_beta)
+                    close_collision(colls, pend, vx, e_beta + e_mu)
                     pend = -1
             else:
-                close_collision(colls, pend, vx, e_beta)
+                close_collision(colls, pend, vx, e_beta + e_mu)
                 pend = -1
         for k in range(nc):
             prev_key[k] = ca[k] * n_base + cb[k]
+            if fric:
+                p_fs[k] = fs[k]
+                p_nx[k] = nx[k]
+                p_ny[k] = ny[k]
+                p_lt[k] = lt[k]
+                p_sl[k] = sl[k]
         n_prev = nc
 
         # ---- health and rest
         e_k = 0.5 * mass * (vx * vx + vy * vy) + 0.5 * inertia * w * w
-        e_m = e_k + e_s + potential(w_x, w_y, x, y, x0, y0)
+        e_m = e_k + e_s + e_sh + potential(w_x, w_y, x, y, x0, y0)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(vx)
                 and math.isfinite(vy) and math.isfinite(w)) or bad \
-                or grown(e_m, e_beta, e_0, e_limit, slope_tol, x, x0):
+                or grown(e_m, e_beta + e_mu, e_0, e_limit, slope_tol, x, x0):
             status = UNSTABLE
         elif status == RUNNING:
             speed = math.sqrt(vx * vx + vy * vy + (w * lever_max) ** 2)
@@ -476,5 +582,9 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             next_out = t
 
     if pend >= 0:
-        close_collision(colls, pend, vx, e_beta)
-    return samples, n_s, colls, n_c, impacts, n_i, status, steps
+        close_collision(colls, pend, vx, e_beta + e_mu)
+    if fric:
+        diag[0] = t_roll
+        diag[1] = t_slide
+        diag[2] = t - t_roll - t_slide
+    return samples, n_s, colls, n_c, impacts, n_i, status, steps, fsamples, diag

@@ -13,7 +13,8 @@ import time
 
 import numpy as np
 
-from ..contact import DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES, hertz_coefficient
+from ..contact import (DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES, hertz_coefficient,
+                       shear_coefficient, shear_ratio)
 from ..errors import SceneError
 from ..trajectory import (DEM_COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS, STATUS_NAMES,
                           UNSTABLE, Trajectory)
@@ -125,20 +126,31 @@ def body_shape(scene):
 
 
 def rotates(scene) -> bool:
-    """Is the rotation integrated? Only for ``rotation: free`` and a body whose discs are not
-    all centred on its centre of mass (a single disc can take no torque: no rotation work)."""
+    """Is the rotation integrated? Frictionless: only for ``rotation: free`` and a body whose
+    discs are not all centred on its centre of mass (a single disc can take no torque: no
+    rotation work). With friction (SPEC §9.2): a disc always, a clump under ``rotation: free``."""
+    if scene.friction > 0.0:
+        return scene.body_clump is None or scene.rotation == "free"
     return scene.rotation == "free" and body_shape(scene).lever > 0.0
 
 
 def rotation_mass_factor(scene) -> float:
-    """``√(m_eff/m)`` of the stiffest rotating contact: ``1/m_eff = 1/m + L²/I`` with L the
-    largest lever (1 when the rotation is not integrated); shortens ``dt: auto``."""
-    if not rotates(scene):
-        return 1.0
+    """The factor ``≤ 1`` by which the rotating-body kernel shortens ``dt: auto`` (and the
+    stable estimate): ``√(m_eff/m)`` of the stiffest rotating normal contact,
+    ``1/m_eff = 1/m + L²/I`` with L the largest lever (1 when the rotation is not integrated),
+    and with friction also the shear contact's ``√(m_t/(m κ))``: ``1/m_t = 1/m + ρ²/I`` (ρ the
+    body's bounding radius when it spins, else 0), ``κ = k_s/k_n = 2(1−ν)/(2−ν)`` — a rolling
+    disc's tangential oscillation is 1/0.636 faster than its normal one (docs/friction.md)."""
     body = body_shape(scene)
     m = scene.body_mass
     inertia = body.inertia(float(scene.config["body"]["density"]))
-    return math.sqrt(1.0 / (1.0 + m * body.lever ** 2 / inertia))
+    spin = rotates(scene)
+    normal = math.sqrt(1.0 / (1.0 + m * body.lever ** 2 / inertia)) if spin else 1.0
+    if scene.friction == 0.0:
+        return normal
+    rho = body.bounding_radius if spin else 0.0
+    kappa = shear_ratio(float(scene.contact["poisson"]))
+    return min(normal, math.sqrt(1.0 / ((1.0 + m * rho ** 2 / inertia) * kappa)))
 
 
 def clump_arrays(scene) -> dict:
@@ -162,7 +174,11 @@ def clump_arrays(scene) -> dict:
         # and its energy floor
         reach = body.r[0] + scene.base_r
         crest_l, crest_r = crest_points(scene.base_x, reach, *setup.gravity_vector(scene))
-        y_floor = profile_floor(scene.base_x, reach)
+        # the centre can sink below the rigid profile by the overlap: without that margin a
+        # trough start (placed at the profile's floor) has no exchangeable energy, and the
+        # guard trips on the round-off of the settling ledger
+        y_floor = profile_floor(scene.base_x, reach) - 0.5 * min(body.r[0],
+                                                                 float(scene.base_r.min()))
     else:
         # clumps: the rest test is "slow, in contact and at a local minimum of the rigid
         # contact height" (docs/clumps.md), the crest-energy test is off; the energy floor is
@@ -170,6 +186,8 @@ def clump_arrays(scene) -> dict:
         crest_l = crest_r = _no_crests(len(scene.base_x))
         y_floor = 0.0
     probe_x, probe_th = probe_steps(body, scene.base_r)
+    shear = shear_coefficient(c["law"], c["shear_modulus"], c["poisson"], body.r[:, None],
+                              er[None, :], c["stiffness"])
     return dict(cx=np.ascontiguousarray(scene.base_x, dtype=float), creach=creach,
                 cbound=cbound, cstart=cstart, ex=ex, ey=ey, er=er,
                 stiff=np.ascontiguousarray(stiff), damp=setup.damping_factor(scene), lo=lo,
@@ -177,28 +195,41 @@ def clump_arrays(scene) -> dict:
                 bx=body.x.copy(), by=body.y.copy(), brad=body.r.copy(),
                 inertia=body.inertia(float(scene.config["body"]["density"])),
                 free=rotates(scene), local_min=not disc_on_discs, y_floor=y_floor,
-                probe_x=probe_x, probe_th=probe_th)
+                probe_x=probe_x, probe_th=probe_th, friction=scene.friction,
+                shear_coef=np.ascontiguousarray(shear, dtype=float),
+                shear_damp=setup.shear_damping_factor(scene))
 
 
-def _run_clump(a, scene, damp, x0, y0, th0, vx0, vy0, w0, touched0, dt, t_max, output_every,
-               max_impacts, settling=False):
+def clump_kernel_args(a, scene, damp, x0, y0, th0, vx0, vy0, w0, touched0, dt, t_max,
+                      output_every, max_impacts, settling=False) -> tuple:
+    """Positional arguments of :func:`~bumpsim.solvers.dem_body.run_clump` (benchmarks call
+    the kernel with them directly); ``settling``: the frictionless settling phase of a trough
+    start (no crest test, no local-minimum test)."""
     s = scene.solver
     gx, gy = setup.gravity_vector(scene)
     # settling: at rest = slow for rest_time (an unstable symmetric equilibrium is accepted)
     crest_l = _no_crests(len(a["cx"])) if settling else a["crest_left"]
     crest_r = _no_crests(len(a["cx"])) if settling else a["crest_right"]
-    return run_clump(a["cx"], a["creach"], a["cbound"], a["cstart"], a["ex"], a["ey"], a["er"],
-                     a["stiff"], damp, a["lo"], a["hi"], crest_l, crest_r,
-                     a["bx"], a["by"], a["brad"], *_modes(scene),
-                     scene.body_mass, a["inertia"], a["free"], gx, gy, a["y_floor"],
-                     float(x0), float(y0), float(th0), float(vx0), float(vy0), float(w0),
-                     np.asarray(touched0, dtype=np.int64), dt, float(t_max),
-                     float(output_every), float(s["rest_speed"]), float(s["rest_time"]),
-                     int(max_impacts), a["local_min"] and not settling, a["probe_x"],
-                     a["probe_th"])
+    return (a["cx"], a["creach"], a["cbound"], a["cstart"], a["ex"], a["ey"], a["er"],
+            a["stiff"], damp, a["lo"], a["hi"], crest_l, crest_r,
+            a["bx"], a["by"], a["brad"], *_modes(scene),
+            0.0 if settling else a["friction"], a["shear_coef"], a["shear_damp"],
+            scene.body_mass, a["inertia"], a["free"], gx, gy, a["y_floor"],
+            float(x0), float(y0), float(th0), float(vx0), float(vy0), float(w0),
+            np.asarray(touched0, dtype=np.int64), float(dt), float(t_max),
+            float(output_every), float(s["rest_speed"]), float(s["rest_time"]),
+            int(max_impacts), a["local_min"] and not settling, a["probe_x"], a["probe_th"])
 
 
-def simulate_clump(scene, x0=None, y0=None, vx0=None, vy0=None, omega0=0.0, theta0=None,
+def _run_clump(*args, **kw):
+    return run_clump(*clump_kernel_args(*args, **kw))
+
+
+#: Trajectory sample arrays of a run with friction (columns of the kernel's friction samples)
+FRICTION_FIELDS = ("E_mu", "E_shear", "rolling_time", "sliding_time")
+
+
+def simulate_clump(scene, x0=None, y0=None, vx0=None, vy0=None, omega0=None, theta0=None,
                    settle=None, max_impacts=MAX_IMPACTS) -> Trajectory:
     """Run the rotating-body kernel on ``scene`` (the initial state is overridable for tests).
 
@@ -206,9 +237,15 @@ def simulate_clump(scene, x0=None, y0=None, vx0=None, vy0=None, omega0=0.0, thet
     placement (zero velocity, damping ratio :data:`SETTLE_DAMPING`, otherwise the scene's
     contact law); the run proper starts from that state with ``v0`` and a fresh ledger
     (``E_β = 0``, ``U`` referred to the settled height). The start actually used is returned
-    in ``extra_attrs`` (``x_start``, ``y_start``, ``theta_start``).
+    in ``extra_attrs`` (``x_start``, ``y_start``, ``theta_start``). The settling is
+    frictionless: the run proper starts from an equilibrium with unloaded shear springs.
+
+    With friction (SPEC §9.2) the samples also hold :data:`FRICTION_FIELDS` and the attributes
+    the run's rolling, sliding and flight times, sliding onsets and the largest
+    ``|F_s|/(μ F_n^h)`` (docs/friction.md).
     """
     s = scene.solver
+    omega0 = scene.omega0 if omega0 is None else float(omega0)
     a = clump_arrays(scene)
     mass_factor = rotation_mass_factor(scene)
     dt = setup.time_step(scene, mass_factor)
@@ -226,7 +263,7 @@ def simulate_clump(scene, x0=None, y0=None, vx0=None, vy0=None, omega0=0.0, thet
         damp_s = setup.damping_factor(scene, SETTLE_DAMPING)
         out = _run_clump(a, scene, damp_s, x0, y0, theta0, 0.0, 0.0, 0.0, touched0, dt,
                          SETTLE_T_MAX, SETTLE_T_MAX, 1, settling=True)
-        samples, n_s, *_rest, status, settle_steps = out
+        samples, n_s, *_rest, status, settle_steps, _fs, _diag = out
         if STATUS_NAMES.get(int(status)) != "rest":
             raise SceneError(
                 f"start.trough = {scene.start_trough}: the body did not settle at rest within "
@@ -236,7 +273,8 @@ def simulate_clump(scene, x0=None, y0=None, vx0=None, vy0=None, omega0=0.0, thet
                      s["t_max"], s["output_every"], max_impacts)
     wall = time.perf_counter() - t0
     body = body_shape(scene)
-    return _trajectory(
+    out, (fsamples, diag) = out[:8], out[8:]
+    traj = _trajectory(
         scene, out, wall, dt, setup.stable_time_step(scene, mass_factor), max_impacts,
         {"kernel": "dem_clump", "rotation": scene.rotation,
          "rotation_integrated": int(a["free"]),
@@ -244,3 +282,13 @@ def simulate_clump(scene, x0=None, y0=None, vx0=None, vy0=None, omega0=0.0, thet
          "base_clump": scene.base_clump.name if scene.base_clump is not None else "A",
          "x_start": x0, "y_start": y0, "theta_start": theta0,
          "start_trough": scene.start_trough, "settle_steps": int(settle_steps)})
+    if scene.friction > 0.0:
+        n_s = int(out[1])
+        traj.samples.update({name: fsamples[:n_s, k].copy()
+                             for k, name in enumerate(FRICTION_FIELDS)})
+        traj.extra_attrs.update({
+            "friction": scene.friction, "shear_damping": float(scene.contact["shear_damping"]),
+            "time_rolling": float(diag[0]), "time_sliding": float(diag[1]),
+            "time_flight": float(diag[2]), "coulomb_ratio_max": float(diag[3]),
+            "slide_onsets": int(diag[4])})
+    return traj

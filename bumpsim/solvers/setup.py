@@ -57,6 +57,12 @@ def damping_factor(scene, damping: float | None = None) -> np.ndarray:
     return 2.0 * beta * np.sqrt(mass_ratio(scene) * scene.body_mass)
 
 
+def shear_damping_factor(scene) -> np.ndarray:
+    """``2 β_s √m_c`` (kg^½) per base disc, so that the shear dashpot coefficient is
+    ``c_s = shear_damping_factor · √k_s`` (SPEC §9.2; the normal dashpot's ``m_c``)."""
+    return 2.0 * scene.contact["shear_damping"] * np.sqrt(mass_ratio(scene) * scene.body_mass)
+
+
 def contact_period(scene) -> float:
     """Shortest natural period (s) of the body on its contacts, used by ``dt: auto``.
 
