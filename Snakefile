@@ -43,6 +43,7 @@ localrules:
     figures_clumps,
     figures_incline,
     incline_report,
+    figures_friction,
 
 
 rule all:
@@ -61,3 +62,4 @@ include: "workflow/rules/mixed.smk"
 include: "workflow/rules/conventions.smk"
 include: "workflow/rules/clumps.smk"
 include: "workflow/rules/incline.smk"
+include: "workflow/rules/friction.smk"

@@ -20,8 +20,10 @@ conventions:
   rigid: [kawaguchi]
 clumps:
   scenes: [config/scenes/clumps/A1A2.yaml, config/scenes/clumps/C1B2_restricted.yaml]
+friction:
+  friction: [0.0, 0.5]
 recording:
-  experiments: [validation]
+  experiments: [validation, friction]
   mixed_samples: [1]
 work_precision:
   dem_dt: [1.0e-4, 1.0e-5]

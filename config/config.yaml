@@ -14,6 +14,7 @@ experiments:
   mixed: true            # Figs. 16-19 (250 surfaces per gap reading)
   conventions: true      # SPEC §2: S_stop vs beta for the dashpot conventions
   clumps: auto           # Figs. 21-23; auto = on when clumps.scenes matches scene files
+  friction: true         # issue 13: Coulomb friction and rolling (SPEC §9.2, docs/friction.md)
   work_precision: true   # SPEC §7: error vs wall time of the solvers (bench/work_precision.py, ~20 s)
   incline: true          # SPEC §9 / issue 12: slopes, regimes, friction law, phase diagram
 recordings: auto         # rerun .rrd per trajectory case; auto = on when `bumpsim record` exists
@@ -84,8 +85,15 @@ clumps:                  # Figs. 21-23: one run per scene file (relative to the 
   scenes: "config/scenes/clumps/*.yaml"
   scene: {}
 
+friction:                # SPEC §9.2: the validation scene with Coulomb friction (docs/friction.md)
+  v0: 0.5                # m/s
+  damping: 0.5           # beta (normal dashpot)
+  shear_damping: 0.0     # beta_s (shear dashpot, off while sliding); 0 = SPEC §9.2's default
+  friction: [0.0, 0.1, 0.3, 0.5]   # mu; 0 = the paper's frictionless model (the disc kernel)
+  scene: {}
+
 recording:               # results/recordings/<case>.rrd, DEM and event of a case together
-  experiments: [validation, damping, energy_budget, clumps]
+  experiments: [validation, damping, energy_budget, clumps, friction]
   mixed_samples: [0, 1, 2]   # mixed samples run once more alone (same scene as in the batch)
   fps: 60
 

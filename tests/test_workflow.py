@@ -79,16 +79,17 @@ def expected_outputs(work: Path):
         figs += ["fig20_clumps_geometry", "fig21_clumps_vx", "fig22_clumps_ebeta",
                  "fig23_clumps_omega"]
     figs += ["work_precision", "incline_regimes", "incline_friction", "incline_phase",
-             "incline_trapping", "incline_random"]
+             "incline_trapping", "incline_random", "friction_vx", "friction_budget"]
     sums = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions",
-            "incline"]
+            "incline", "friction"]
     return res, figs, sums
 
 
 #: the recordings of the CI configuration -> the series (run file stems) each holds
 CI_RECORDINGS = {"validation_v0~0.5": ["method~dem_v0~0.5", "method~event_v0~0.5"],
                  "mixed_sample~001": ["absolute_sample~001", "percent_sample~001"],
-                 "incline_regimes": ["steady", "accelerating"]}
+                 "incline_regimes": ["steady", "accelerating"],
+                 "friction_mu~0.0": ["mu~0.0"], "friction_mu~0.5": ["mu~0.5"]}
 
 
 def test_ci_outputs_exist_and_open(ci_run):
@@ -198,6 +199,9 @@ def test_ci_comparison_table(ci_run):
     assert (table.loc[table["result"] != "not run", "ours"] != "not run").all()
     assert len(table) >= 30 and f"{(table['result'] == 'pass').sum()} pass" in md
     assert "rest_trough_dem_beta0.9" in set(table["id"])
+    # the friction group's mu = 0 run is the validation DEM run (SPEC §9.2)
+    row = table.set_index("id").loc["friction_mu0_is_frictionless"]
+    assert row["result"] == "pass", row["ours"]
 
 
 def test_ci_benchmarks_and_logs(ci_run):

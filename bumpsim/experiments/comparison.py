@@ -379,6 +379,28 @@ def compare(inputs: dict) -> list[Check]:
     from .incline import checks
 
     rows += checks(get.get("incline"), [get[k] for k in ("validation", "damping") if k in get])
+    rows += _friction_rows(get)
+    return rows
+
+
+def _friction_rows(get: dict) -> list[Check]:
+    """Coulomb friction (SPEC §9.2): μ = 0 is the paper's frictionless model (the friction
+    group's own numbers — S_stop, rolling share, E_mu/E_beta — are in its summary and figures:
+    the paper has none to compare with)."""
+    rows = []
+    fr, val = get.get("friction"), get.get("validation")
+    c = Check("friction_mu0_is_frictionless", "SPEC §9.2",
+              "mu = 0 in the friction group is the paper's frictionless DEM (the validation run "
+              "with the same v0 and beta stops at the same S_stop)", "same S_stop", "exact")
+    if fr is not None and val is not None:
+        f0 = _select(fr, mu=0.0)
+        if f0.sizes["run"]:
+            v0, beta = float(f0["v0"].values[0]), float(f0["beta"].values[0])
+            ref = _select(val, method="dem", v0=v0, beta=beta)
+            if ref.sizes["run"]:
+                a, b = float(f0["S_stop"].values[0]), float(ref["S_stop"].values[0])
+                c.set(f"{a:.6g} m vs {b:.6g} m", a == b)
+    rows.append(c)
     return rows
 
 

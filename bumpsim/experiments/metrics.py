@@ -36,6 +36,8 @@ PARAMETERS = (
     ("body_radius", "body.radius"),
     ("surface_count", "surface.count"),
     ("radius_sd", "surface.radius_sd"),
+    ("mu", "contact.friction"),
+    ("beta_s", "contact.shear_damping"),
 )
 
 PARAMETER_ATTRS = {
@@ -59,6 +61,8 @@ PARAMETER_ATTRS = {
     "body_radius": ("m", "radius of the moving body r (body.radius)"),
     "surface_count": ("1", "number of base discs (surface.count)"),
     "radius_sd": ("m", "standard deviation of the mixed base radii (surface.radius_sd)"),
+    "mu": ("1", "Coulomb friction coefficient mu (contact.friction)"),
+    "beta_s": ("1", "shear damping ratio beta_s (contact.shear_damping)"),
     "case": ("", "case name (run file stem)"),
     "batch": ("", "batch (or summary) file the run came from; empty for single runs"),
 }
@@ -106,6 +110,18 @@ METRICS = {
     "v_bar_drift": ("1", "relative drift of the window means over the span of v_bar"),
     "v_bar_scatter": ("1", "relative scatter of the window means over the span of v_bar"),
     "mu_eff": ("1", "effective friction coefficient tan(slope) of a steady run"),
+    # friction (SPEC §9.2, docs/friction.md); 0 / NaN for frictionless runs
+    "E_mu": ("J", "slip work E_mu at the end (Coulomb friction dissipation)"),
+    "E_shear": ("J", "work done on the shear springs at the end"),
+    "mu_share": ("1", "share of the dissipation that is slip work, E_mu / (E_beta + E_mu)"),
+    "travel_time": ("s", "time of the last primary collision (the body reaches its final "
+                         "trough)"),
+    "rolling_share_travel": ("1", "share of [0, travel_time] in contact with no contact sliding "
+                                  "(NaN without friction: every contact slides)"),
+    "sliding_share_travel": ("1", "share of [0, travel_time] with a contact sliding (NaN "
+                                  "without friction)"),
+    "rolling_share": ("1", "share of the whole run in contact with no contact sliding"),
+    "sliding_share": ("1", "share of the whole run with a contact sliding"),
 }
 
 #: padded per-run lists: name -> (dim, units, long_name)
@@ -280,6 +296,7 @@ def run_metrics(ds: xr.Dataset, collision_index: int = 15, config: dict | None =
         m["dE_k"] = de
         m["E_dissipated_k"] = float(e_t[0] - ds["collision_E_m"].values[k] + de)
     m["y_mean"], m["y_var"] = surfaces.statistics(base_x, base_r)
+    m.update(friction_metrics(ds))
     surf = config["surface"]
     if surf["kind"] == "uniform":
         m["gamma_c_uniform"] = surfaces.uniform_collision_angle(body_r, surf["radius"],
@@ -316,6 +333,32 @@ def run_metrics(ds: xr.Dataset, collision_index: int = 15, config: dict | None =
     }
     params = {name: _scene_value(config, key) for name, key in PARAMETERS}
     return m, ragged | {"__params__": params}
+
+
+def friction_metrics(ds: xr.Dataset) -> dict:
+    """Slip work, shear spring work, dissipation split and the rolling/sliding shares of one
+    run (SPEC §9.2). The shares come from the cumulative ``rolling_time``/``sliding_time``
+    samples (exact step sums, read at the sample times); "travel" ends at the last primary
+    collision, when the body first touches the far disc of its final trough — after it, a
+    body rocking in that trough is counted too in the whole-run shares."""
+    t = ds["time"].values if "time" in ds.variables else ds["t"].values
+    e_beta = float(ds["E_beta"].values[-1])
+    n_c = ds.sizes.get("collision", 0)
+    t_travel = float(ds["collision_t"].values[-1]) if n_c else float(t[-1])
+    out = {"E_mu": 0.0, "E_shear": 0.0, "mu_share": 0.0, "travel_time": t_travel}
+    if "E_mu" not in ds.variables:
+        return out
+    e_mu = float(ds["E_mu"].values[-1])
+    out.update(E_mu=e_mu, E_shear=float(ds["E_shear"].values[-1]),
+               mu_share=e_mu / (e_beta + e_mu) if e_beta + e_mu > 0 else np.nan)
+    roll, slide = ds["rolling_time"].values, ds["sliding_time"].values
+    t_end = float(t[-1])
+    if t_end > 0:
+        out.update(rolling_share=float(roll[-1]) / t_end, sliding_share=float(slide[-1]) / t_end)
+    if t_travel > 0:
+        out.update(rolling_share_travel=float(np.interp(t_travel, t, roll)) / t_travel,
+                   sliding_share_travel=float(np.interp(t_travel, t, slide)) / t_travel)
+    return out
 
 
 def run_record(ds: xr.Dataset, name: str, collision_index: int = 15, config=None) -> dict:

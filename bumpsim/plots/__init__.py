@@ -6,6 +6,6 @@ and/or sweep summaries and writes a PNG. The Agg backend is used, so no display 
 from __future__ import annotations
 
 from .common import FIGURES, make_figure
-from . import trajectories, sweeps, mixed, clumps, incline  # noqa: F401  (they register their figures)
+from . import trajectories, sweeps, mixed, clumps, incline, friction  # noqa: F401  (register)
 
 __all__ = ["FIGURES", "make_figure"]

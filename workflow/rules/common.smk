@@ -41,7 +41,7 @@ PYTHON = config.get("python") or shlex.quote(sys.executable)
 # --------------------------------------------------------------------------- case tables
 # Short parameter names of the case tables -> dotted scene keys (`bumpsim run --set`).
 KEYS = {"method": "solver.method", "v0": "start.vx", "beta": "contact.damping",
-        "r": "surface.radius", "eta": "surface.gap_ratio"}
+        "r": "surface.radius", "eta": "surface.gap_ratio", "mu": "contact.friction"}
 
 
 def _grid(**columns) -> pd.DataFrame:
@@ -91,6 +91,11 @@ CASES = {
     "energy_budget": _cases("energy_budget", _grid(method=["dem"]),
                             {"start.vx": C["energy_budget"]["v0"],
                              "contact.damping": C["energy_budget"]["damping"]}),
+    "friction": _cases("friction", _grid(mu=C["friction"]["friction"]),
+                       {"start.vx": C["friction"]["v0"],
+                        "contact.damping": C["friction"]["damping"],
+                        "contact.shear_damping": C["friction"]["shear_damping"],
+                        "solver.method": "dem"}),
 }
 
 # clumps: one run per scene file (another part of the project provides them)
@@ -356,7 +361,7 @@ def summary(exp) -> str:
 
 #: experiments with a summary file (all but the single-run energy budget)
 SUMMARIZED = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions",
-              "clumps", "incline"]
+              "clumps", "incline", "friction"]
 
 #: experiment -> (inputs: "runs" or "summary", {figure file stem: bumpsim figure name});
 #: one job draws all figures of an experiment (rule figures_<experiment>)
@@ -378,6 +383,7 @@ FIGURES = {
                             "incline_phase": "incline_phase",
                             "incline_trapping": "incline_trapping",
                             "incline_random": "incline_random"}),
+    "friction": ("runs", {"friction_vx": "friction_vx", "friction_budget": "friction_budget"}),
 }
 
 

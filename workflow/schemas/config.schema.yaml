@@ -58,6 +58,7 @@ properties:
       mixed: {type: boolean, default: true}
       conventions: {type: boolean, default: true}
       clumps: {$ref: "#/definitions/switch", default: auto}
+      friction: {type: boolean, default: true}
       work_precision: {type: boolean, default: true}
       incline: {type: boolean, default: true}
   recordings: {$ref: "#/definitions/switch", default: auto}
@@ -178,6 +179,21 @@ properties:
           - {type: string, minLength: 1}
           - {type: array, minItems: 1, items: {type: string, minLength: 1}}
       scene: {$ref: "#/definitions/overrides", default: {}}
+  friction:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      v0: {type: number, default: 0.5}
+      damping: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.5}
+      shear_damping: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.0}
+      friction:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, minimum: 0}
+        default: [0.0, 0.1, 0.3, 0.5]
+      scene: {$ref: "#/definitions/overrides", default: {}}
   recording:
     type: object
     additionalProperties: false
@@ -186,8 +202,9 @@ properties:
       experiments:
         type: array
         uniqueItems: true
-        items: {enum: [validation, damping, energy_loss, energy_budget, gap_sweep, clumps]}
-        default: [validation, damping, energy_budget, clumps]
+        items: {enum: [validation, damping, energy_loss, energy_budget, gap_sweep, clumps,
+                       friction]}
+        default: [validation, damping, energy_budget, clumps, friction]
       mixed_samples:
         description: "mixed samples recorded (both gap readings in one recording), each < mixed.samples"
         type: array
