@@ -22,6 +22,7 @@ clumps:
   scenes: [config/scenes/clumps/A1A2.yaml, config/scenes/clumps/C1B2_restricted.yaml]
 friction:
   friction: [0.0, 0.5]
+  incline: {friction: [0.0, 0.5], count: 200, t_max: 10.0}
 recording:
   experiments: [validation, friction]
   mixed_samples: [1]

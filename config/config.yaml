@@ -90,6 +90,14 @@ friction:                # SPEC §9.2: the validation scene with Coulomb frictio
   damping: 0.5           # beta (normal dashpot)
   shear_damping: 0.0     # beta_s (shear dashpot, off while sliding); 0 = SPEC §9.2's default
   friction: [0.0, 0.1, 0.3, 0.5]   # mu; 0 = the paper's frictionless model (the disc kernel)
+  incline:               # steady descent of a slope: does v-bar depend on mu? (SPEC §9, Dippel)
+    slope: 4.0           # degrees (surface.slope); steady at beta 0.5 with damping_mass body
+    v0: 0.5
+    damping: 0.5
+    damping_mass: body   # reduced accelerates on 4 degrees (docs/friction.md)
+    friction: [0.0, 0.1, 0.5]      # [] for no incline runs
+    count: 400           # base discs (~25 m at v-bar ~ 1.2 m/s in 20 s)
+    t_max: 20.0          # s
   scene: {}
 
 recording:               # results/recordings/<case>.rrd, DEM and event of a case together

@@ -79,7 +79,8 @@ def expected_outputs(work: Path):
         figs += ["fig20_clumps_geometry", "fig21_clumps_vx", "fig22_clumps_ebeta",
                  "fig23_clumps_omega"]
     figs += ["work_precision", "incline_regimes", "incline_friction", "incline_phase",
-             "incline_trapping", "incline_random", "friction_vx", "friction_budget"]
+             "incline_trapping", "incline_random", "friction_vx", "friction_budget",
+             "friction_incline"]
     sums = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions",
             "incline", "friction"]
     return res, figs, sums
@@ -200,8 +201,9 @@ def test_ci_comparison_table(ci_run):
     assert len(table) >= 30 and f"{(table['result'] == 'pass').sum()} pass" in md
     assert "rest_trough_dem_beta0.9" in set(table["id"])
     # the friction group's mu = 0 run is the validation DEM run (SPEC §9.2)
-    row = table.set_index("id").loc["friction_mu0_is_frictionless"]
-    assert row["result"] == "pass", row["ours"]
+    rows = table.set_index("id")
+    for key in ("friction_mu0_is_frictionless", "friction_incline_vbar_independent_of_mu"):
+        assert rows.loc[key, "result"] == "pass", rows.loc[key, "ours"]
 
 
 def test_ci_benchmarks_and_logs(ci_run):

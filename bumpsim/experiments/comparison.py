@@ -379,11 +379,27 @@ def compare(inputs: dict) -> list[Check]:
     from .incline import checks
 
     rows += checks(get.get("incline"), [get[k] for k in ("validation", "damping") if k in get])
-    rows += _friction_rows(get)
+    rows += _friction_rows(get, inputs)
     return rows
 
 
-def _friction_rows(get: dict) -> list[Check]:
+def _incline_vbars(fr: xr.Dataset, summary_path) -> list[tuple]:
+    """(μ, v̄, regime) of the friction summary's runs on a slope (their run files beside it)."""
+    from ..result import open_result
+
+    out = []
+    if summary_path is None:
+        return out
+    for case, mu in zip(fr["case"].values.astype(str), fr["mu"].values.astype(float)):
+        path = _run_path(Path(summary_path), case)
+        if not case.startswith("slope~") or not path.exists():
+            continue
+        a = open_result(path).attrs
+        out.append((float(mu), float(a.get("v_bar", np.nan)), str(a.get("regime", "?"))))
+    return sorted(out)
+
+
+def _friction_rows(get: dict, inputs: dict) -> list[Check]:
     """Coulomb friction (SPEC §9.2): μ = 0 is the paper's frictionless model (the friction
     group's own numbers — S_stop, rolling share, E_mu/E_beta — are in its summary and figures:
     the paper has none to compare with)."""
@@ -394,12 +410,28 @@ def _friction_rows(get: dict) -> list[Check]:
               "with the same v0 and beta stops at the same S_stop)", "same S_stop", "exact")
     if fr is not None and val is not None:
         f0 = _select(fr, mu=0.0)
+        level = [i for i, case in enumerate(f0["case"].values.astype(str))
+                 if not case.startswith("slope~")]
+        f0 = f0.isel(run=level)
         if f0.sizes["run"]:
             v0, beta = float(f0["v0"].values[0]), float(f0["beta"].values[0])
             ref = _select(val, method="dem", v0=v0, beta=beta)
             if ref.sizes["run"]:
                 a, b = float(f0["S_stop"].values[0]), float(ref["S_stop"].values[0])
                 c.set(f"{a:.6g} m vs {b:.6g} m", a == b)
+    rows.append(c)
+    c = Check("friction_incline_vbar_independent_of_mu", "SPEC §9 (Dippel 1996, 1997)",
+              "in the steady regime on an incline the mean velocity v-bar is (nearly) "
+              "independent of the Coulomb friction coefficient", "independent",
+              "all steady, spread <= 5 %")
+    found = _incline_vbars(fr, inputs.get("friction")) if fr is not None else []
+    if len(found) >= 2:
+        vb = np.array([v for _, v, _ in found])
+        steady = all(r == "steady" for _, _, r in found)
+        spread = float((vb.max() - vb.min()) / vb.mean()) if steady else np.nan
+        c.set(", ".join(f"mu {m:g}: {v:.4g} m/s ({r})" for m, v, r in found)
+              + (f"; spread {100 * spread:.2g} %" if steady else ""), steady and spread <= 0.05,
+              "pitch-synchronous v-bar of the friction group's incline runs (docs/friction.md)")
     rows.append(c)
     return rows
 

@@ -8,10 +8,15 @@ import numpy as np
 from .common import colours, figure, plt, scene_of, split
 
 
-def _by_mu(inputs):
-    """(μ, path, Dataset) of every run input, sorted by μ."""
+def _slope(ds) -> float:
+    return float(scene_of(ds)["surface"].get("slope", 0.0) or 0.0)
+
+
+def _by_mu(inputs, incline=False):
+    """(μ, path, Dataset) of the level runs (or, ``incline``, the runs on a slope), by μ."""
     runs, _ = split(inputs)
-    out = [(float(scene_of(ds)["contact"].get("friction", 0.0)), p, ds) for p, ds in runs]
+    out = [(float(scene_of(ds)["contact"].get("friction", 0.0)), p, ds) for p, ds in runs
+           if (_slope(ds) != 0.0) == incline]
     return sorted(out, key=lambda r: r[0])
 
 
@@ -104,5 +109,51 @@ def fig_friction_budget(inputs):
     if runs:
         fig.suptitle("Coulomb friction on the validation scene — " + _setting(runs[0][2]),
                      fontsize=10)
+    fig.tight_layout()
+    return fig
+
+
+@figure("friction_incline", "friction on an incline: v_x vs t and the pitch-synchronous steady "
+        "v-bar for each mu (SPEC §9: does v-bar depend on mu?)")
+def fig_friction_incline(inputs):
+    runs = _by_mu(inputs, incline=True)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.3), gridspec_kw={"width_ratios": [1.7, 1]})
+    mus, vb, err, regimes = [], [], [], []
+    for (mu, _p, ds), col in zip(runs, colours(len(runs))):
+        t = ds["time"].values if "time" in ds.variables else ds["t"].values
+        a = ds.attrs
+        a1.plot(t, ds["vx"], color=col, lw=0.5, alpha=0.8,
+                label=rf"$\mu$ = {mu:g}: {a.get('regime', '?')}")
+        v = float(a.get("v_bar", np.nan))
+        if np.isfinite(v):
+            a1.axhline(v, color=col, lw=1.2, ls="--")
+        mus.append(mu)
+        vb.append(v)
+        err.append(float(a.get("v_bar_error", np.nan)))
+        regimes.append(str(a.get("regime", "?")))
+    a1.set_xlabel("time t (s)")
+    a1.set_ylabel(r"$v_x$ (m/s)")
+    a1.set_title(r"$v_x$ and the pitch-synchronous $\bar v$ (dashed)")
+    a1.legend(fontsize=7)
+    mus, vb, err = np.array(mus), np.array(vb), np.array(err)
+    ok = np.isfinite(vb)
+    a2.errorbar(mus[ok], vb[ok], yerr=np.nan_to_num(err[ok]), fmt="o-", color="k", capsize=3)
+    if ok.sum() >= 2:
+        mean = float(np.mean(vb[ok]))
+        spread = float((vb[ok].max() - vb[ok].min()) / mean)
+        a2.axhspan(0.99 * mean, 1.01 * mean, color="tab:blue", alpha=0.15, label="mean ± 1 %")
+        a2.set_title(rf"steady $\bar v$: spread {100 * spread:.2g} % over $\mu$")
+        a2.legend(fontsize=7)
+    for m, r, v in zip(mus, regimes, vb):
+        if not np.isfinite(v):
+            a2.text(m, 0.0, r, rotation=90, fontsize=7, ha="center", va="bottom")
+    a2.set_xlabel(r"$\mu$")
+    a2.set_ylabel(r"$\bar v$ (m/s)")
+    if runs:
+        sc = scene_of(runs[0][2])
+        c = sc["contact"]
+        fig.suptitle(rf"incline {_slope(runs[0][2]):g}°, $v_0$ = {float(runs[0][2]['vx'][0]):g} "
+                     rf"m/s, $\beta$ = {c['damping']:g} ({c['damping_mass']} mass), "
+                     rf"$\beta_s$ = {c.get('shear_damping', 0.0):g}", fontsize=10)
     fig.tight_layout()
     return fig

@@ -41,7 +41,8 @@ PYTHON = config.get("python") or shlex.quote(sys.executable)
 # --------------------------------------------------------------------------- case tables
 # Short parameter names of the case tables -> dotted scene keys (`bumpsim run --set`).
 KEYS = {"method": "solver.method", "v0": "start.vx", "beta": "contact.damping",
-        "r": "surface.radius", "eta": "surface.gap_ratio", "mu": "contact.friction"}
+        "r": "surface.radius", "eta": "surface.gap_ratio", "mu": "contact.friction",
+        "slope": "surface.slope"}
 
 
 def _grid(**columns) -> pd.DataFrame:
@@ -91,12 +92,28 @@ CASES = {
     "energy_budget": _cases("energy_budget", _grid(method=["dem"]),
                             {"start.vx": C["energy_budget"]["v0"],
                              "contact.damping": C["energy_budget"]["damping"]}),
-    "friction": _cases("friction", _grid(mu=C["friction"]["friction"]),
-                       {"start.vx": C["friction"]["v0"],
-                        "contact.damping": C["friction"]["damping"],
-                        "contact.shear_damping": C["friction"]["shear_damping"],
-                        "solver.method": "dem"}),
 }
+
+
+def _friction_cases() -> dict:
+    """The friction group: the validation scene at each mu (``mu~0.1``), and the incline at
+    each of its mu (``slope~4.0_mu~0.1``: does the steady v-bar depend on mu?)."""
+    f = C["friction"]
+    level = _cases("friction", _grid(mu=f["friction"]),
+                   {"start.vx": f["v0"], "contact.damping": f["damping"],
+                    "contact.shear_damping": f["shear_damping"], "solver.method": "dem"})
+    recorded = RECORDING_OF["friction"]
+    i = f["incline"]
+    incline = _cases("friction", _grid(slope=[i["slope"]], mu=i["friction"]),
+                     {"start.vx": i["v0"], "contact.damping": i["damping"],
+                      "contact.damping_mass": i["damping_mass"],
+                      "contact.shear_damping": f["shear_damping"], "surface.count": i["count"],
+                      "solver.t_max": i["t_max"], "solver.method": "dem"}) if i["friction"] else {}
+    RECORDING_OF["friction"] = recorded      # the level runs are recorded
+    return {**level, **incline}
+
+
+CASES["friction"] = _friction_cases()
 
 # clumps: one run per scene file (another part of the project provides them)
 CLUMP_GLOB = C["clumps"]["scenes"]
@@ -383,7 +400,8 @@ FIGURES = {
                             "incline_phase": "incline_phase",
                             "incline_trapping": "incline_trapping",
                             "incline_random": "incline_random"}),
-    "friction": ("runs", {"friction_vx": "friction_vx", "friction_budget": "friction_budget"}),
+    "friction": ("runs", {"friction_vx": "friction_vx", "friction_budget": "friction_budget",
+                          "friction_incline": "friction_incline"}),
 }
 
 

@@ -193,6 +193,22 @@ properties:
         uniqueItems: true
         items: {type: number, minimum: 0}
         default: [0.0, 0.1, 0.3, 0.5]
+      incline:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          slope: {type: number, exclusiveMinimum: -90, exclusiveMaximum: 90, default: 4.0}
+          v0: {type: number, default: 0.5}
+          damping: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.5}
+          damping_mass: {enum: [reduced, body], default: body}
+          friction:
+            type: array
+            uniqueItems: true
+            items: {type: number, minimum: 0}
+            default: [0.0, 0.1, 0.5]
+          count: {type: integer, minimum: 2, default: 400}
+          t_max: {type: number, exclusiveMinimum: 0, default: 20.0}
       scene: {$ref: "#/definitions/overrides", default: {}}
   recording:
     type: object
