@@ -300,3 +300,21 @@ def test_stress_cases_end_with_a_status_never_nan(cfg):
     else:
         assert ds.attrs["energy_residual"] < 1e-3
         assert ds.attrs["coulomb_ratio_max"] <= 1.0 + 1e-12
+
+
+def test_friction_metrics_of_a_run():
+    """The summary's friction metrics (bumpsim.experiments.metrics.friction_metrics) from a
+    run: the shares add up with the flight time, the dissipation split is E_mu/(E_beta + E_mu);
+    a frictionless run has zero slip work and no rolling share."""
+    from bumpsim.experiments.metrics import friction_metrics
+
+    ds = _validation(0.5, "auto", t_max=1.0)
+    m = friction_metrics(ds)
+    e_b, e_m = ds["E_beta"].values[-1], ds["E_mu"].values[-1]
+    assert m["E_mu"] == e_m and m["mu_share"] == pytest.approx(e_m / (e_b + e_m))
+    t_end = _time(ds)[-1]
+    flight = ds.attrs["time_flight"] / t_end
+    assert m["rolling_share"] + m["sliding_share"] + flight == pytest.approx(1.0, rel=1e-9)
+    assert 0 < m["sliding_share_travel"] < m["rolling_share_travel"] < 1
+    m0 = friction_metrics(bumpsim.run({"solver": {"t_max": 0.5}}))
+    assert m0["E_mu"] == 0.0 and m0["mu_share"] == 0.0 and "rolling_share" not in m0
