@@ -20,7 +20,9 @@ G = 9.81
 
 
 def _time(ds):
-    return ds["time"].values if "time" in ds.variables else ds["t"].values
+    from bumpsim.result import time_seconds
+
+    return time_seconds(ds)
 
 
 def _ledger(ds):

@@ -15,7 +15,7 @@ import bumpsim
 from bumpsim.cli import main
 from bumpsim.record import (ENERGIES, SERIES, TIMELINE, default_force_scale, frame_indices,
                             record)
-from bumpsim.result import write_netcdf
+from bumpsim.result import time_seconds, write_netcdf
 
 RERUN = Path(sys.executable).parent / "rerun"
 
@@ -302,7 +302,7 @@ def test_friction_recording_shows_the_spin(tmp_path):
     assert "/plots/E_mu/dem" in rec and "/plots/E_shear/dem" in rec
     strips = rec["/world/dem/spoke"]["LineStrips2D:strips"]
     angles = [np.arctan2(*(np.array(st[0][1]) - np.array(st[0][0]))[::-1]) for st in strips]
-    t = ds["time"].values if "time" in ds.variables else ds["t"].values
+    t = time_seconds(ds)
     th = ds["theta"].values[frame_indices(t, 50)]
     np.testing.assert_allclose(np.unwrap(angles), th, atol=1e-5)
     assert th[-1] < -0.5                         # turned clockwise by more than 0.5 rad

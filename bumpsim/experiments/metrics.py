@@ -341,7 +341,9 @@ def friction_metrics(ds: xr.Dataset) -> dict:
     samples (exact step sums, read at the sample times); "travel" ends at the last primary
     collision, when the body first touches the far disc of its final trough — after it, a
     body rocking in that trough is counted too in the whole-run shares."""
-    t = ds["time"].values if "time" in ds.variables else ds["t"].values
+    from ..result import time_seconds
+
+    t = time_seconds(ds)
     e_beta = float(ds["E_beta"].values[-1])
     n_c = ds.sizes.get("collision", 0)
     t_travel = float(ds["collision_t"].values[-1]) if n_c else float(t[-1])

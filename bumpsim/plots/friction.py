@@ -116,11 +116,13 @@ def fig_friction_budget(inputs):
 @figure("friction_incline", "friction on an incline: v_x vs t and the pitch-synchronous steady "
         "v-bar for each mu (SPEC §9: does v-bar depend on mu?)")
 def fig_friction_incline(inputs):
+    from ..result import time_seconds
+
     runs = _by_mu(inputs, incline=True)
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.3), gridspec_kw={"width_ratios": [1.7, 1]})
     mus, vb, err, regimes = [], [], [], []
     for (mu, _p, ds), col in zip(runs, colours(len(runs))):
-        t = ds["time"].values if "time" in ds.variables else ds["t"].values
+        t = time_seconds(ds)
         a = ds.attrs
         a1.plot(t, ds["vx"], color=col, lw=0.5, alpha=0.8,
                 label=rf"$\mu$ = {mu:g}: {a.get('regime', '?')}")
