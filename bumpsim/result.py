@@ -218,7 +218,9 @@ def regime_attrs(scene: Scene, traj: Trajectory, x_start: float) -> dict:
     ``v_bar_error``, the span it was measured on (``v_bar_t_start``, ``v_bar_t_end``,
     ``v_bar_pitches``), ``v_bar_drift``, ``v_bar_scatter`` and ``mu_eff`` = tan θ of a steady
     run (NaN otherwise). A solver that knows v̄ better (``v_bar_fixed_point`` of the event
-    solver's pitch map) supplies it in its ``extra_attrs``; it then replaces the window mean."""
+    solver's pitch map) supplies it in its ``extra_attrs``; for a steady run it then replaces the
+    window mean (kept as ``v_bar_window``), when the fixed point is stable and in the same
+    direction."""
     from .regimes import classify
 
     s = traj.samples
@@ -230,11 +232,14 @@ def regime_attrs(scene: Scene, traj: Trajectory, x_start: float) -> dict:
     r = classify(traj.collisions["collision_t"], traj.collisions["collision_x"], traj.status,
                  downhill, float(speed[0]), float(speed[-1]), left)
     fixed = traj.extra_attrs.get("v_bar_fixed_point")
-    if fixed is not None and np.isfinite(fixed):
+    stable = traj.extra_attrs.get("pitch_stable", True)
+    # the fixed point sharpens v̄ of a run that *is* steady; it says nothing about a run from
+    # this start that traps or accelerates instead (two regimes can coexist, docs/incline.md)
+    if (r["regime"] == "steady" and fixed is not None and np.isfinite(fixed) and stable
+            and np.sign(fixed) == np.sign(r["v_bar"])):
         r["v_bar_window"] = r["v_bar"]
         r["v_bar"] = float(fixed)
-        r["regime"] = "steady"
-        r["regime_reason"] = "fixed point of the pitch map (event solver)"
+        r["regime_reason"] += "; v_bar: the stable fixed point of the pitch map"
     r["mu_eff"] = float(np.tan(np.radians(th))) if r["regime"] == "steady" else float("nan")
     return r
 
