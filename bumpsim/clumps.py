@@ -240,12 +240,18 @@ def from_discs(x, y, r, name: str = "custom", equivalent_radius: float | None = 
     return c
 
 
-def ring_geometry(n: int, primary_radius: float = 1.0, phase: float = math.pi / 2):
-    """Disc centres and radii of a primary disc with ``n`` equal touching sub-discs centred on
-    its perimeter (ρ = R sin(π/n)); sub-disc k at polar angle ``phase + 2πk/n``."""
+def ring_geometry(n: int, primary_radius: float = 1.0, phase: float = math.pi / 2,
+                  sub_radius: float = 1.0):
+    """Disc centres and radii of a primary disc with ``n`` equal sub-discs centred on its
+    perimeter; sub-disc k at polar angle ``phase + 2πk/n``. Their radius is ``sub_radius`` times
+    the touching radius ``R sin(π/n)`` (1: neighbours touch, SPEC §5; < 1: smaller sub-discs
+    with the primary's perimeter exposed between them, the clump-geometry probe's readings of
+    Fig. 20)."""
     if n < 3:
         raise ValueError(f"sub_discs = {n}: a ring clump needs at least 3 sub-discs")
-    rho = primary_radius * math.sin(math.pi / n)
+    if not 0.0 < sub_radius <= 1.0:
+        raise ValueError(f"sub_radius = {sub_radius}: must be in (0, 1]")
+    rho = sub_radius * primary_radius * math.sin(math.pi / n)
     ang = phase + TWO_PI * np.arange(n) / n
     x = np.concatenate(([0.0], primary_radius * np.cos(ang)))
     y = np.concatenate(([0.0], primary_radius * np.sin(ang)))
@@ -254,10 +260,12 @@ def ring_geometry(n: int, primary_radius: float = 1.0, phase: float = math.pi / 
 
 
 def make_clump(kind: str = "A", equivalent_radius: float = 1.0, sub_discs: int | None = None,
-               phase: float = math.pi / 2) -> Clump:
+               phase: float = math.pi / 2, sub_radius: float = 1.0) -> Clump:
     """Clump ``A`` (one disc), ``B`` (8 sub-discs), ``C`` (16) or ``ring`` (``sub_discs`` = n),
     scaled to the area-equivalent radius ``equivalent_radius`` (m). ``phase`` (rad) is the
-    polar angle of the first sub-disc's centre (default π/2: a sub-disc on top)."""
+    polar angle of the first sub-disc's centre (default π/2: a sub-disc on top);
+    ``sub_radius`` the sub-disc radius as a fraction of the touching one (:func:`ring_geometry`).
+    """
     if kind == "A" or (kind == "ring" and sub_discs == 0):
         r = float(equivalent_radius)
         return Clump("A", np.zeros(1), np.zeros(1), np.array([r]), math.pi * r * r,
@@ -272,7 +280,7 @@ def make_clump(kind: str = "A", equivalent_radius: float = 1.0, sub_discs: int |
         n = int(sub_discs)
     else:
         raise ValueError(f"unknown clump {kind!r}: A, B, C or ring")
-    x, y, r = ring_geometry(n, 1.0, phase)
+    x, y, r = ring_geometry(n, 1.0, phase, sub_radius)
     name = kind if kind in ("B", "C") else f"ring{n}"
     return from_discs(x, y, r, name=name, equivalent_radius=equivalent_radius)
 

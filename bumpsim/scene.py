@@ -294,7 +294,9 @@ def load_scene(source=None, overrides=(), base_dir: str | Path | None = None) ->
     return _resolve(config, Path(base_dir) if base_dir is not None else None, given_disc)
 
 
-_CLUMP_KEYS = ("clump", "sub_discs", "phase")
+_CLUMP_KEYS = ("clump", "sub_discs", "phase", "sub_radius")
+#: clump keys that need sub-discs (clump B, C or ring)
+_SUB_KEYS = ("sub_discs", "phase", "sub_radius")
 
 
 def _resolve_clump_keys(section: dict, name: str, is_body: bool):
@@ -310,14 +312,14 @@ def _resolve_clump_keys(section: dict, name: str, is_body: bool):
         return None
     kind = section.get("clump")
     if kind is None and not is_body:
-        for key in ("sub_discs", "phase"):
+        for key in _SUB_KEYS:
             if key in section:
                 raise SceneError(f"{name}.{key} is only used with {name}.clump: B, C or ring")
         return None
     kind = kind or "A"
     n = section.get("sub_discs")
     if kind == "A":
-        for key in ("sub_discs", "phase"):
+        for key in _SUB_KEYS:
             if key in section:
                 raise SceneError(f"{name}.{key} = {section[key]!r}: clump A is a single disc "
                                  "(no sub-discs)")
@@ -331,6 +333,11 @@ def _resolve_clump_keys(section: dict, name: str, is_body: bool):
     if kind != "A":
         section["sub_discs"] = int(n if n is not None else NAMED_SUB_DISCS[kind])
         section["phase"] = float(section.get("phase", 90.0))
+        f = section.get("sub_radius", 1.0)
+        if not 0.0 < f <= 1.0:
+            raise SceneError(f"{name}.sub_radius = {f!r}: must be in (0, 1] (a fraction of the "
+                             "radius R sin(pi/n) at which neighbouring sub-discs touch)")
+        section["sub_radius"] = float(f)
     if is_body:
         section.setdefault("rotation", "free")
     return kind
@@ -340,7 +347,7 @@ def _make_clump(section: dict, radius: float):
     from .clumps import make_clump
 
     return make_clump(section["clump"], radius, section.get("sub_discs"),
-                      math.radians(section.get("phase", 90.0)))
+                      math.radians(section.get("phase", 90.0)), section.get("sub_radius", 1.0))
 
 
 def _start_disc(start: dict, base_x, radii, r: float) -> tuple[int, np.ndarray]:

@@ -2,6 +2,7 @@
 physics (ledger, angular momentum, spin sign, restricted rotation), its equivalence with the
 disc kernel, trough starts and scene validation."""
 import math
+import re
 
 import numpy as np
 import pytest
@@ -328,3 +329,41 @@ def test_scene_files_of_the_paper_cases_load():
     for f in files:
         sc = load_scene(f)
         assert sc.contact["damping"] == 0.9 and sc.vx0 == 0.5
+
+
+# ------------------------------------------------------------ sub-disc radius (issue 14.4)
+@pytest.mark.parametrize("kind", ["B", "C"])
+def test_sub_radius_scales_the_sub_discs_and_keeps_the_area(kind):
+    n = clumps.NAMED_SUB_DISCS[kind]
+    ref = clumps.make_clump(kind, 0.3)
+    same = clumps.make_clump(kind, 0.3, sub_radius=1.0)
+    assert np.array_equal(ref.r, same.r) and np.array_equal(ref.x, same.x)
+    for f in (0.75, 0.5, 0.25):
+        c = clumps.make_clump(kind, 0.3, sub_radius=f)
+        prim = c.r[0]
+        # centres on the primary's perimeter, radius f times the touching one
+        np.testing.assert_allclose(np.hypot(c.x[1:] - c.x[0], c.y[1:] - c.y[0]), prim)
+        np.testing.assert_allclose(c.r[1:], f * prim * math.sin(math.pi / n))
+        area = clumps.union_moments(c.x, c.y, c.r)[0]
+        assert area == pytest.approx(math.pi * 0.3 ** 2, rel=1e-12)   # area-equivalent
+        # smaller sub-discs: the primary grows towards the equivalent disc
+        assert ref.r[0] < prim < 0.3
+
+
+def test_sub_radius_scene_key_is_validated():
+    sc = load_scene({"body": {"shape": "clump", "clump": "B"}, "surface": {"clump": "B"}})
+    assert sc.config["body"]["sub_radius"] == 1.0 and sc.config["surface"]["sub_radius"] == 1.0
+    half = load_scene({"body": {"shape": "clump", "clump": "C", "sub_radius": 0.5}})
+    assert half.body_clump.r[1] / half.body_clump.r[0] == pytest.approx(
+        0.5 * math.sin(math.pi / 16))
+    for cfg, msg in (
+            ({"body": {"shape": "clump", "clump": "B", "sub_radius": 1.5}},
+             "body.sub_radius = 1.5: must be in (0, 1]"),
+            ({"body": {"shape": "clump", "clump": "B", "sub_radius": 0}},
+             "body.sub_radius = 0: must be in (0, 1]"),
+            ({"body": {"shape": "clump", "clump": "A", "sub_radius": 0.5}},
+             "body.sub_radius = 0.5: clump A is a single disc"),
+            ({"surface": {"sub_radius": 0.5}}, "surface.sub_radius is only used with"),
+            ({"body": {"shape": "disc", "sub_radius": 0.5}}, "body.sub_radius is only used with")):
+        with pytest.raises(SceneError, match=re.escape(msg)):
+            load_scene(cfg)

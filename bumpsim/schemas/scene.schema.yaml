@@ -18,6 +18,7 @@ properties:
       clump: {enum: [A, B, C, ring], description: "Fig. 20: A one disc, B 8 / C 16 touching sub-discs on the primary's perimeter, ring: sub_discs of them (default A)"}
       sub_discs: {type: integer, minimum: 3, description: "number of sub-discs of a ring clump (B: 8, C: 16)"}
       phase: {type: number, description: "polar angle (deg) of the first sub-disc centre at theta = 0 (default 90: one on top)"}
+      sub_radius: {type: number, description: "sub-disc radius as a fraction of the touching radius R sin(pi/n), in (0, 1] (default 1: neighbours touch)"}
       rotation: {enum: [free, restricted], description: "free: integrate the rotation; restricted: omega = 0 (Figs. 21-22) (default free)"}
   surface:
     type: object
@@ -52,6 +53,7 @@ properties:
       clump: {enum: [A, B, C, ring], description: "clump type of every base disc (default A: discs)"}
       sub_discs: {type: integer, minimum: 3, description: "sub-discs of a ring base clump"}
       phase: {type: number, description: "polar angle (deg) of the first sub-disc of each base clump (default 90: one on top)"}
+      sub_radius: {type: number, description: "sub-disc radius of each base clump as a fraction of the touching radius, in (0, 1] (default 1)"}
   contact:
     type: object
     additionalProperties: false
