@@ -306,7 +306,7 @@ def test_clump_keys_are_resolved_and_plain_scenes_untouched():
                      "start": {"trough": 4}})
     assert sc.config["body"] == {"shape": "clump", "radius": 0.3, "density": 2000.0,
                                  "clump": "C", "sub_discs": 16, "phase": 90.0,
-                                 "rotation": "free"}
+                                 "sub_radius": 1.0, "rotation": "free"}
     assert sc.config["surface"]["sub_discs"] == 8 and sc.config["start"]["settle"] is True
     assert sc.uses_clump_kernel and sc.start_trough == 4
     assert sc.body_mass == pytest.approx(sc.body_clump.mass(2000.0), rel=1e-13)

@@ -123,7 +123,7 @@ def fig_lr(inputs):
     ax.set_xticks(np.arange(len(labels)))
     ax.set_xticklabels(labels, rotation=0, fontsize=7)
     ax.axhline(0.65, color="k", ls=":", lw=1, label="paper: ~65 % at L_r = 1")
-    ax.text(0.01, 0.97, "L_r = 1: rest in the trough of the largest collision angle (5 mm);\n"
+    ax.text(0.01, 0.93, "L_r = 1: rest in the trough of the largest collision angle (5 mm);\n"
             "L_r ≥ 1: rest there or short of it (= bins '1' + '> 1')",
             transform=ax.transAxes, va="top", fontsize=7)
     ax.set_xlabel(r"normalised distance $L_r = S_{\gamma,max}/S_{stop}$ (eq. 45)")

@@ -80,11 +80,13 @@ def fig_energy_loss(inputs):
         s = ds["collision_x"].values - ds.attrs["x_start"]
         ax.plot(s, ds["collision_dE"], "o", ms=3.5, color=c,
                 label=r"primary collision, $\beta_n$" + f" = {beta:g}")
-        if len(s):  # eq. 39 booked at the disc where it is lost, ΔE_1 included
+        if len(s) > 1:  # eq. 39 booked at the disc where it is lost, ΔE_1 included; the
+            # disc the body comes to rest on (it rocks there until E_k is gone) left out
             e_end = float(ds["E_t"].values[-1] - ds["E_beta"].values[-1])
-            ax.plot(s, per_disc_loss(ds["collision_E_m"].values, e_end), "-", lw=1.0, color=c)
+            ax.plot(s[:-1], per_disc_loss(ds["collision_E_m"].values, e_end)[:-1], "-", lw=1.0,
+                    color=c)
     ax.plot([], [], "k-", lw=1.0, label=r"per base disc, eq. 39: $E_{m,j}-E_{m,j+1}$, "
-                                         r"from $\Delta E_1$")
+                                         r"from $\Delta E_1$ (rest disc left out)")
     ax.set_xlabel("distance S (m)")
     ax.set_ylabel(r"energy loss $\Delta E$ (J)")
     ax.set_title(r"Fig. 9 — energy loss at the primary collision ($v_x^0$ = 0.5 m/s)")
