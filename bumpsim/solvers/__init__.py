@@ -18,6 +18,7 @@ module                 owns
 ``event_kernel``       the compiled event loop (flights, slides, impacts, rest, samples)
 ``flight``             parabola contacts: the quartic's first sign change, correctly rounded hypot
 ``arc``                slides in closed form: the pendulum, elliptic F and Jacobi amplitude
+``pitch_map``          steady motion on a uniform slope as the fixed point of the pitch map
 ``paper``              the paper's time-stepped rigid algorithm
 =====================  =========================================================================
 
@@ -45,9 +46,29 @@ def simulate(scene) -> Trajectory:
     if method == "event":
         from .event import solve_event
 
-        return solve_event(output_every=float(scene.solver["output_every"]),
+        traj = solve_event(output_every=float(scene.solver["output_every"]),
                            rest_speed=float(scene.solver["rest_speed"]), **common)
+        if scene.slope != 0:
+            traj.extra_attrs.update(_fixed_point_attrs(scene, traj))
+        return traj
     from .paper import solve_paper
 
     return solve_paper(dt=float(scene.solver["paper_dt"]),
                        output_every=float(scene.solver["output_every"]), **common)
+
+
+def _fixed_point_attrs(scene, traj) -> dict:
+    """The steady orbit of the pitch map (:func:`bumpsim.solvers.pitch_map.steady_state_of_scene`,
+    issue 12.2) of a sloped event run on a uniform row, as run attributes: ``v_bar_fixed_point``
+    (m/s; the sharpest v̄ there is, which :func:`bumpsim.result.regime_attrs` prefers to the
+    window mean), ``pitch_period`` (s), ``pitch_multiplier`` and ``pitch_stable``. NaN (and
+    ``pitch_stable`` 0) when the row is not uniform, the run came to rest, or there is no
+    fixed point."""
+    from .pitch_map import steady_state_of_scene
+
+    ss = None if traj.status == "rest" else steady_state_of_scene(scene)
+    if ss is None:
+        return {"v_bar_fixed_point": float("nan"), "pitch_period": float("nan"),
+                "pitch_multiplier": float("nan"), "pitch_stable": 0}
+    return {"v_bar_fixed_point": ss.v_mean, "pitch_period": ss.period,
+            "pitch_multiplier": ss.multiplier, "pitch_stable": int(ss.stable)}
