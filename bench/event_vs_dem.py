@@ -10,12 +10,15 @@ shared machine hit all alike), ``--repeat`` times in this process after one warm
   since issue 11, the event loop);
 * ``run``: the whole ``bumpsim.run(scene_dict)`` call (scene validation, restitution, solver,
   Dataset assembly);
-* ``solve`` (event rows): the whole ``solve_event`` call from arrays (profile, kernel, wrapping).
+* ``solve`` (event rows): the whole ``solve_event`` call from arrays (profile, kernel, wrapping);
+* ``cpu``: this thread's CPU time (``time.thread_time``) of ``bumpsim.simulate(scene)`` on the
+  built scene (solver set-up + kernel + Trajectory; immune to being descheduled on a loaded
+  machine, which inflates the wall times).
 
 The row ``event (Python loop)`` is the event solver as it was before issue 11 (a Python loop per
 event, kept as ``tests/event_oracle.py``), timed on the same arrays: its ``kernel`` and ``solve``
-are both its whole call. The ratio table gives, per case, DEM kernel / event kernel and old
-Python event / compiled event (whole calls).
+are both its whole call, ``cpu`` the CPU time of that call. The ratio table gives, per case,
+DEM / event (kernel wall time and CPU time) and old Python event / compiled event.
 
 ``--fresh N`` also times N fresh processes (``python -c "import bumpsim; bumpsim.run(...)"``:
 interpreter, imports, numba cache load, run) for the validation case.
@@ -78,10 +81,18 @@ def event_arrays(cfg: dict) -> dict:
                 rest_speed=float(sc.solver["rest_speed"]))
 
 
-def time_solve(fn, kw: dict) -> tuple[float, float]:
-    t0 = time.perf_counter()
+def time_solve(fn, kw: dict) -> tuple[float, float, float]:
+    t0, c0 = time.perf_counter(), time.thread_time()
     tr = fn(**kw)
-    return tr.wall_seconds, time.perf_counter() - t0
+    return tr.wall_seconds, time.perf_counter() - t0, time.thread_time() - c0
+
+
+def cpu_simulate(scene) -> float:
+    import bumpsim
+
+    c0 = time.thread_time()
+    bumpsim.simulate(scene)
+    return time.thread_time() - c0
 
 
 def bench(repeat: int, fresh: int, log=print) -> dict:
@@ -91,24 +102,30 @@ def bench(repeat: int, fresh: int, log=print) -> dict:
 
     rows = []
     for ci, (v0, beta) in enumerate(CASES):
+        import bumpsim
+
         cfgs = {label: scene(v0, beta, solver) for label, solver in METHODS.items()}
+        built = {label: bumpsim.load_scene(cfg) for label, cfg in cfgs.items()}
         kw = event_arrays(cfgs["event"])
-        acc = {label: {"kernel": [], "run": [], "solve": []} for label in
+        acc = {label: {"kernel": [], "run": [], "solve": [], "cpu": []} for label in
                list(METHODS) + [PYTHON_EVENT]}
         last = {}
         for rep in range(repeat + 1):                      # rep 0: warm-up (cache load / JIT)
             for label, cfg in cfgs.items():
                 k, t, ds = time_one(cfg)
+                c = cpu_simulate(built[label])
                 last[label] = ds
                 if rep:
                     acc[label]["kernel"].append(k)
                     acc[label]["run"].append(t)
-            _, t_new = time_solve(event.solve_event, kw)
-            k_old, t_old = time_solve(event_oracle.solve_event, kw)
+                    acc[label]["cpu"].append(c)
+            _, t_new, _ = time_solve(event.solve_event, kw)
+            k_old, t_old, c_old = time_solve(event_oracle.solve_event, kw)
             if rep:
                 acc["event"]["solve"].append(t_new)
                 acc[PYTHON_EVENT]["kernel"].append(k_old)
                 acc[PYTHON_EVENT]["solve"].append(t_old)
+                acc[PYTHON_EVENT]["cpu"].append(c_old)
         for label in list(METHODS) + [PYTHON_EVENT]:
             a = acc[label]
             ds = last[label if label in last else "event"]
@@ -124,6 +141,7 @@ def bench(repeat: int, fresh: int, log=print) -> dict:
                 row.update(run_median=statistics.median(a["run"]), run_min=min(a["run"]))
             if a["solve"]:
                 row.update(solve_median=statistics.median(a["solve"]), solve_min=min(a["solve"]))
+            row.update(cpu_median=statistics.median(a["cpu"]), cpu_min=min(a["cpu"]))
             if "dt" in ds.attrs and label in METHODS:
                 row["dt"] = float(ds.attrs["dt"])
             rows.append(row)
@@ -159,6 +177,8 @@ def ratios(rows) -> list:
         ev, dem, old = r["event"], r["dem (dt auto)"], r[PYTHON_EVENT]
         out.append(dict(v0=v0, beta=beta,
                         dem_over_event_kernel=dem["kernel_median"] / ev["kernel_median"],
+                        dem_over_event_cpu=dem["cpu_median"] / ev["cpu_median"],
+                        python_over_compiled_cpu=old["cpu_median"] / ev["cpu_median"],
                         python_over_compiled_solve=old["solve_median"] / ev["solve_median"],
                         python_over_compiled_kernel=old["kernel_median"] / ev["kernel_median"]))
     return out
@@ -173,24 +193,27 @@ def markdown(res: dict) -> str:
              f"(load average {res['machine']['load_average'][0]:.1f} on "
              f"{res['machine']['cpus']} cores at the end). kernel = the result's "
              "`wall_seconds`; run = the whole `bumpsim.run(dict)` call.", "",
-             "| v0 | β | method | kernel (s) | run (s) | steps/events | output samples | status "
-             "| S_stop (m) | trough | energy residual |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "| v0 | β | method | kernel (s) | run (s) | CPU (s) | steps/events | output samples "
+             "| status | S_stop (m) | trough | energy residual |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         run = (f"{r['run_median']:.4f} ({r['run_min']:.4f})" if "run_median" in r else
                f"solve {r['solve_median']:.4f}")
         lines.append(f"| {r['v0']} | {r['beta']} | {r['method']} | {r['kernel_median']:.4f} "
-                     f"({r['kernel_min']:.4f}) | {run} | "
+                     f"({r['kernel_min']:.4f}) | {run} | {r['cpu_median']:.4f} | "
                      f"{r['steps']} | {r['samples']} | {r['status']} | {r['S_stop']:.4f} | "
                      f"{r['rest_trough']} | {r['energy_residual']:.1e} |")
     lines += ["", "Ratios of medians (DEM at its default Δt over the compiled event solver, both "
               "kernel time; the Python event loop before issue 11 over the compiled solver, both "
               "whole `solve_event` calls from arrays, and old whole call over new kernel):", "",
-              "| v0 | β | DEM / event (kernel) | Python loop / compiled (solve) | "
-              "Python loop / compiled kernel |", "|---|---|---|---|---|"]
+              "| v0 | β | DEM / event (kernel) | DEM / event (CPU) | Python loop / compiled "
+              "(solve) | Python loop / compiled (CPU) | Python loop / compiled kernel |",
+              "|---|---|---|---|---|---|---|"]
     for q in res["ratios"]:
         lines.append(f"| {q['v0']} | {q['beta']} | {q['dem_over_event_kernel']:.1f} | "
+                     f"{q['dem_over_event_cpu']:.1f} | "
                      f"{q['python_over_compiled_solve']:.1f} | "
+                     f"{q['python_over_compiled_cpu']:.1f} | "
                      f"{q['python_over_compiled_kernel']:.1f} |")
     fresh = [r for r in rows if "process_median" in r]
     if fresh:
