@@ -1,0 +1,168 @@
+"""Fixed cost of one ``bumpsim run`` process (issue 11 item 2): wall time of the whole command,
+and where it goes.
+
+    .venv/bin/python bench/startup.py                       # this tree
+    .venv/bin/python bench/startup.py --before /tmp/old     # also a tree of an older commit,
+                                                            # interleaved with this one
+
+The scene is the LAMMPS comparison scene (``bench/lammps_compare.py``: body-mass damping,
+β = 0.5, 60 base discs, Δt = 1e-5 s, v0 = 1.0 m/s). Every repeat starts a fresh
+``bumpsim run … -o out.nc`` process (the console script of the venv, with ``PYTHONPATH`` set to
+the tree under test) after one untimed run that fills the numba cache: *warm cache* timings.
+Trees are run interleaved (A B A B …) so load changes hit both alike; medians are reported,
+with the load average beside them.
+
+The breakdown runs the same steps inside one fresh process per repeat and times each: Python
+start + ``import bumpsim.cli``, the scene (schema validation), the first kernel call (numba cache
+load + dispatch + the run), the Dataset, the NetCDF write; ``python -X importtime`` gives the
+modules imported by ``import bumpsim.cli``.
+
+Writes ``bench/results/startup.json`` and ``startup.md``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from _common import ROOT, machine, md_table, write_json, write_text
+
+SETS = ["contact.damping_mass=body", "contact.damping=0.5", "surface.count=60",
+        "solver.dt=1e-5", "start.vx=1.0"]
+BUMPSIM = Path(sys.executable).parent / "bumpsim"
+
+#: runs inside one fresh process and prints the time of each step as JSON
+PHASES = r"""
+import json, sys, time
+t0 = time.perf_counter()
+import bumpsim.cli
+t1 = time.perf_counter()
+import bumpsim
+scene = bumpsim.load_scene(None, SETS)
+t2 = time.perf_counter()
+traj = bumpsim.simulate(scene)
+t3 = time.perf_counter()
+ds = bumpsim.to_dataset(scene, traj)
+t4 = time.perf_counter()
+bumpsim.write_netcdf(ds, OUT)
+t5 = time.perf_counter()
+print(json.dumps({"import_cli": t1 - t0, "load_scene": t2 - t1, "simulate": t3 - t2,
+                  "kernel": traj.wall_seconds, "to_dataset": t4 - t3, "write_netcdf": t5 - t4,
+                  "in_process_total": t5 - t0}))
+"""
+
+
+def env_for(tree: Path) -> dict:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = str(tree)
+    env.pop("NUMBA_CACHE_DIR", None)
+    env["CI"] = "true"
+    return env
+
+
+def run_cli(tree: Path, out: Path) -> float:
+    cmd = [str(BUMPSIM), "run", "-o", str(out), "-q"] + [f"--set={s}" for s in SETS]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, env=env_for(tree), check=True, cwd=tree)
+    return time.perf_counter() - t0
+
+
+def run_phases(tree: Path, out: Path) -> dict:
+    code = f"SETS = {SETS!r}\nOUT = {str(out)!r}\n" + PHASES
+    t0 = time.perf_counter()
+    p = subprocess.run([sys.executable, "-c", code], env=env_for(tree), check=True, cwd=tree,
+                       capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    d = json.loads(p.stdout.strip().splitlines()[-1])
+    d["process_wall"] = wall
+    d["interpreter_and_exit"] = wall - d["in_process_total"]
+    return d
+
+
+def import_profile(tree: Path, top=15) -> list:
+    """The slowest top-level packages imported by ``import bumpsim.cli`` (cumulative µs)."""
+    p = subprocess.run([sys.executable, "-X", "importtime", "-c", "import bumpsim.cli"],
+                       env=env_for(tree), cwd=tree, capture_output=True, text=True, check=True)
+    rows = []
+    for line in p.stderr.splitlines():
+        if not line.startswith("import time:") or "|" not in line:
+            continue
+        _, cum, name = line.split(":", 1)[1].split("|")
+        name = name.strip()
+        if cum.strip().isdigit() and "." not in name and not name.startswith("_"):
+            rows.append((name, int(cum)))     # a root package (nested ones included)
+    rows.sort(key=lambda r: -r[1])
+    return rows[:top]
+
+
+def measure(trees: dict, repeats: int) -> dict:
+    res = {name: {"cli": [], "phases": []} for name in trees}
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out.nc"
+        for tree in trees.values():          # warm-up: fill the numba cache of each tree
+            run_cli(tree, out)
+        for i in range(repeats):
+            for name, tree in trees.items():
+                res[name]["cli"].append(run_cli(tree, out))
+                res[name]["phases"].append(run_phases(tree, out))
+        for name, tree in trees.items():
+            res[name]["imports"] = import_profile(tree)
+    return res
+
+
+def markdown(res, meta, load_end, repeats) -> str:
+    lines = ["# Start-up of `bumpsim run` (bench/startup.py)\n",
+             f"{meta['cpu']}, {meta['logical_cpus']} logical CPUs (shared); load average "
+             f"{meta['load_average'][0]:.2f} at start, {load_end:.2f} at end; {repeats} "
+             "interleaved repeats per tree, medians; warm numba cache. Scene: `bumpsim run "
+             + " ".join(f"--set {s}" for s in SETS) + "` (the LAMMPS comparison scene).\n"]
+    rows = []
+    for name, r in res.items():
+        c = np.array(r["cli"])
+        rows.append((name, f"{np.median(c):.3f}", f"{c.min():.3f}", f"{c.max():.3f}"))
+    lines.append(md_table(["tree", "`bumpsim run` wall, median (s)", "min", "max"], rows))
+    keys = ["interpreter_and_exit", "import_cli", "load_scene", "simulate", "kernel",
+            "to_dataset", "write_netcdf", "process_wall"]
+    lines.append("\n## Where the time goes (one fresh process per repeat, medians, s)\n")
+    rows = [[k] + [f"{np.median([p[k] for p in r['phases']]):.3f}" for r in res.values()]
+            for k in keys]
+    lines.append(md_table(["step"] + list(res), rows))
+    lines.append("\n`simulate` includes the numba cache load and first dispatch; `kernel` is "
+                 "the time inside the compiled loop (the run's `wall_seconds`).\n")
+    for name, r in res.items():
+        lines.append(f"\n## `import bumpsim.cli` ({name}): slowest top-level imports\n")
+        lines.append(md_table(["module", "cumulative (ms)"],
+                              [(m, f"{us / 1000:.0f}") for m, us in r["imports"]]))
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--before", type=Path, help="a tree of an older commit to compare with")
+    p.add_argument("--repeats", type=int, default=15)
+    p.add_argument("--name", default="after", help="label of this tree (default: after)")
+    a = p.parse_args(argv)
+    meta = machine()
+    trees = {}
+    if a.before:
+        trees["before"] = a.before.resolve()
+    trees[a.name] = ROOT
+    res = measure(trees, a.repeats)
+    load_end = os.getloadavg()[0]
+    out = {"machine": meta, "load_end": load_end, "scene_sets": SETS, "repeats": a.repeats,
+           "trees": {k: str(v) for k, v in trees.items()}, "results": res,
+           "medians": {k: float(np.median(v["cli"])) for k, v in res.items()}}
+    write_json(out, "startup.json")
+    write_text(markdown(res, meta, load_end, a.repeats), "startup.md")
+    print(json.dumps(out["medians"]))
+
+
+if __name__ == "__main__":
+    main()
