@@ -14,7 +14,8 @@ with the load average beside them.
 
 The breakdown runs the same steps inside one fresh process per repeat and times each: Python
 start + ``import bumpsim.cli``, the scene (schema validation), the first kernel call (numba cache
-load + dispatch + the run), the Dataset, the NetCDF write; ``python -X importtime`` gives the
+load + dispatch + the run), the result and the NetCDF write (as each tree's ``bumpsim run``
+does them); ``python -X importtime`` gives the
 modules imported by ``import bumpsim.cli``.
 
 Writes ``bench/results/startup.json`` and ``startup.md``.
@@ -49,12 +50,18 @@ scene = bumpsim.load_scene(None, SETS)
 t2 = time.perf_counter()
 traj = bumpsim.simulate(scene)
 t3 = time.perf_counter()
-ds = bumpsim.to_dataset(scene, traj)
-t4 = time.perf_counter()
-bumpsim.write_netcdf(ds, OUT)
+from bumpsim import result
+if hasattr(result, "write_fields"):      # what `bumpsim run` does since issue 11 (no xarray)
+    fields = result.result_fields(scene, traj)
+    t4 = time.perf_counter()
+    result.write_fields(fields, OUT)
+else:                                    # before: an xarray Dataset written by xarray
+    ds = result.to_dataset(scene, traj)
+    t4 = time.perf_counter()
+    result.write_netcdf(ds, OUT)
 t5 = time.perf_counter()
 print(json.dumps({"import_cli": t1 - t0, "load_scene": t2 - t1, "simulate": t3 - t2,
-                  "kernel": traj.wall_seconds, "to_dataset": t4 - t3, "write_netcdf": t5 - t4,
+                  "kernel": traj.wall_seconds, "result": t4 - t3, "write": t5 - t4,
                   "in_process_total": t5 - t0}))
 """
 
@@ -129,13 +136,15 @@ def markdown(res, meta, load_end, repeats) -> str:
         rows.append((name, f"{np.median(c):.3f}", f"{c.min():.3f}", f"{c.max():.3f}"))
     lines.append(md_table(["tree", "`bumpsim run` wall, median (s)", "min", "max"], rows))
     keys = ["interpreter_and_exit", "import_cli", "load_scene", "simulate", "kernel",
-            "to_dataset", "write_netcdf", "process_wall"]
+            "result", "write", "process_wall"]
     lines.append("\n## Where the time goes (one fresh process per repeat, medians, s)\n")
     rows = [[k] + [f"{np.median([p[k] for p in r['phases']]):.3f}" for r in res.values()]
             for k in keys]
     lines.append(md_table(["step"] + list(res), rows))
     lines.append("\n`simulate` includes the numba cache load and first dispatch; `kernel` is "
-                 "the time inside the compiled loop (the run's `wall_seconds`).\n")
+                 "the time inside the compiled loop (the run's `wall_seconds`); `result` builds "
+                 "the result (before: an xarray Dataset, which imports xarray and pandas; "
+                 "after: plain arrays), `write` writes the NetCDF file.\n")
     for name, r in res.items():
         lines.append(f"\n## `import bumpsim.cli` ({name}): slowest top-level imports\n")
         lines.append(md_table(["module", "cumulative (ms)"],

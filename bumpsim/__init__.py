@@ -54,12 +54,28 @@ def _set_numba_cache_dir() -> None:
 
 _set_numba_cache_dir()
 
-from .scene import Scene, SceneError, load_scene  # noqa: E402
-from .api import run, simulate  # noqa: E402
-from .result import to_dataset, write_netcdf  # noqa: E402
-from .contact import restitution, damping_for_restitution  # noqa: E402
+#: public name -> module that defines it, imported on first access (PEP 562): ``import
+#: bumpsim`` (and the CLI) stays cheap, and xarray, pandas, numba load only where used
+_EXPORTS = {
+    "Scene": "scene", "load_scene": "scene", "SceneError": "errors",
+    "run": "api", "simulate": "api",
+    "to_dataset": "result", "write_netcdf": "result", "write_result": "result",
+    "restitution": "contact", "damping_for_restitution": "contact",
+}
 
-__all__ = [
-    "Scene", "SceneError", "load_scene", "run", "simulate", "to_dataset", "write_netcdf",
-    "restitution", "damping_for_restitution", "__version__",
-]
+__all__ = [*_EXPORTS, "__version__"]
+
+
+def __getattr__(name):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'bumpsim' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted([*globals(), *_EXPORTS])

@@ -7,28 +7,85 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .scene import SceneError
+from .errors import SceneError
 
 EXIT_BAD_INPUT = 2
 
 
-def _cmd_run(args) -> int:
-    from .api import run
-    from .result import write_netcdf
-    from .scene import load_scene
+def _parse_cases(text: str) -> dict:
+    """``--cases``: inline JSON/YAML or a YAML/JSON file, ``{name: {scene: PATH|null, set:
+    {dotted.key: value}}}`` -> ``{name: (scene, [(key, value), ...])}``."""
+    from pathlib import Path
 
-    scene = load_scene(args.scene, args.set)
-    ds = run(scene)
-    write_netcdf(ds, args.output)
-    if ds.attrs.get("status_reason"):
-        print(f"bumpsim: warning: run ended {ds.attrs['status']}: {ds.attrs['status_reason']}",
+    from .scene import yaml_load
+
+    raw = text if text.lstrip().startswith("{") else None
+    if raw is None:
+        if not Path(text).is_file():
+            raise SceneError(f"--cases {text!r}: no such file (or give an inline mapping)")
+        raw = Path(text).read_text()
+    try:
+        cases = yaml_load(raw)
+    except Exception as exc:  # yaml.YAMLError, with the file's position
+        raise SceneError(f"--cases: cannot parse: {exc}") from None
+    if not isinstance(cases, dict) or not cases:
+        raise SceneError("--cases: expected a non-empty mapping {name: {scene: ..., set: {...}}}")
+    out = {}
+    for name, spec in cases.items():
+        spec = {} if spec is None else spec
+        if (not isinstance(name, str) or not name or "/" in name or name.startswith(".")
+                or not isinstance(spec, dict) or set(spec) - {"scene", "set"}):
+            raise SceneError(f"--cases: case {name!r}: expected a file-name-safe name mapped to "
+                             "{scene: PATH|null, set: {key: value}}")
+        sets = spec.get("set") or {}
+        if not isinstance(sets, dict):
+            raise SceneError(f"--cases: case {name!r}: 'set' must map dotted keys to values")
+        out[name] = (spec.get("scene"), list(sets.items()))
+    return out
+
+
+def _run_one(scene, output, quiet) -> None:
+    """Simulate a built scene and write its result (no xarray: result.write_fields)."""
+    from .result import result_fields, write_fields
+    from .solvers import simulate
+
+    fields = result_fields(scene, simulate(scene))
+    write_fields(fields, output)
+    a = fields[2]
+    if a.get("status_reason"):
+        print(f"bumpsim: warning: {output}: run ended {a['status']}: {a['status_reason']}",
               file=sys.stderr)
-    if not args.quiet:
-        a = ds.attrs
-        print(f"{args.output}: status={a['status']} S_stop={a['S_stop']:.6g} m "
-              f"rest_trough={a['rest_trough']} collisions={ds.sizes['collision']} "
+    if not quiet:
+        print(f"{output}: status={a['status']} S_stop={a['S_stop']:.6g} m "
+              f"rest_trough={a['rest_trough']} collisions={len(fields[0]['collision_t'][1])} "
               f"energy_residual={a['energy_residual']:.2e} steps={a['steps']} "
               f"wall={a['wall_seconds']:.3f} s")
+
+
+def _cmd_run(args) -> int:
+    # no xarray on this path: the result is written with netCDF4 directly, which keeps the
+    # fixed cost of a run process low (issue 11; bench/startup.py)
+    from pathlib import Path
+
+    from .scene import load_scene
+
+    if args.cases is None:
+        if args.output is None or args.outdir is not None:
+            raise SceneError("run: give -o OUTPUT (or --cases CASES --outdir DIR)")
+        _run_one(load_scene(args.scene, args.set), args.output, args.quiet)
+        return 0
+    if args.outdir is None or args.output is not None or args.scene is not None:
+        raise SceneError("run --cases: give --outdir DIR (and no SCENE or -o; each case names "
+                         "its scene)")
+    # every case is validated before anything runs: bad input leaves no output at all
+    scenes = {}
+    for name, (source, sets) in _parse_cases(args.cases).items():
+        try:
+            scenes[name] = load_scene(source, list(args.set) + sets)
+        except SceneError as exc:
+            raise SceneError(f"case {name}: {exc}") from None
+    for name, scene in scenes.items():
+        _run_one(scene, Path(args.outdir) / f"{name}.nc", args.quiet)
     return 0
 
 
@@ -54,14 +111,15 @@ def _cmd_restitution(args) -> int:
     return 0
 
 
-def _cmd_record(args) -> int:
+def _load_results(files) -> dict:
+    """Result files -> {series name (file stem, made unique): Dataset}, each checked."""
     from pathlib import Path
 
-    from .record import check_result, record
+    from .record import check_result
     from .result import open_result
 
     datasets = {}
-    for name in args.results:
+    for name in files:
         f = Path(name)
         if not f.is_file():
             raise ValueError(f"{f}: no such file")
@@ -74,13 +132,44 @@ def _cmd_record(args) -> int:
         while key in datasets:
             key, i = f"{f.stem}_{i}", i + 1
         datasets[key] = ds
+    return datasets
+
+
+def _cmd_record(args) -> int:
+    from pathlib import Path
+
+    from .record import record
+
     if not args.fps >= 0 or (args.plot_fps is not None and not args.plot_fps >= 0):
         raise ValueError("--fps/--plot-fps must be >= 0 (0 = every sample)")
-    out = record(datasets, args.output, fps=args.fps or float("inf"),
-                 plot_fps=None if args.plot_fps is None else (args.plot_fps or float("inf")))
-    if not args.quiet:
-        print(f"{out}: {len(datasets)} case(s) ({', '.join(datasets)}), "
-              f"{out.stat().st_size} bytes")
+    if args.cases is None:
+        if not args.results or args.output is None or args.outdir is not None:
+            raise ValueError("record: give RESULT... -o OUTPUT.rrd (or --cases CASES --outdir "
+                             "DIR)")
+        jobs = {Path(args.output): args.results}
+    else:
+        if args.results or args.output is not None or args.outdir is None:
+            raise ValueError("record --cases: give --outdir DIR (and no RESULT or -o)")
+        from .scene import yaml_load
+
+        text = args.cases
+        raw = text if text.lstrip().startswith("{") else (
+            Path(text).read_text() if Path(text).is_file() else None)
+        cases = yaml_load(raw) if raw is not None else None
+        if not isinstance(cases, dict) or not cases or not all(
+                isinstance(k, str) and k and "/" not in k and isinstance(v, list) and v
+                for k, v in cases.items()):
+            raise ValueError(f"--cases {text!r}: expected a file or an inline mapping "
+                             "{recording name: [result files]}")
+        jobs = {Path(args.outdir) / f"{k}.rrd": v for k, v in cases.items()}
+    # every input is checked before anything is written
+    loaded = {out: _load_results(files) for out, files in jobs.items()}
+    for out, datasets in loaded.items():
+        out = record(datasets, out, fps=args.fps or float("inf"),
+                     plot_fps=None if args.plot_fps is None else (args.plot_fps or float("inf")))
+        if not args.quiet:
+            print(f"{out}: {len(datasets)} case(s) ({', '.join(datasets)}), "
+                  f"{out.stat().st_size} bytes")
     return 0
 
 
@@ -260,9 +349,15 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="simulate a scene and write a NetCDF result")
     r.add_argument("scene", nargs="?", default=None,
                    help="scene YAML file (default: the paper's validation scene)")
-    r.add_argument("-o", "--output", required=True, help="output NetCDF file")
+    r.add_argument("-o", "--output", help="output NetCDF file")
     r.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scene key, e.g. --set contact.damping=0.9 (repeatable)")
+                   help="override a scene key, e.g. --set contact.damping=0.9 (repeatable; "
+                        "with --cases: applied to every case before its own keys)")
+    r.add_argument("--cases", metavar="CASES",
+                   help="several runs in one process (one numba load): a YAML/JSON file or "
+                        "an inline mapping {name: {scene: PATH|null, set: {key: value}}}; "
+                        "writes OUTDIR/<name>.nc for each; all are validated first")
+    r.add_argument("--outdir", help="output folder of --cases")
     r.add_argument("-q", "--quiet", action="store_true", help="print nothing on success")
     r.set_defaults(func=_cmd_run)
 
@@ -284,9 +379,14 @@ def build_parser() -> argparse.ArgumentParser:
 
     c = sub.add_parser("record", help="write a rerun recording (.rrd) of one or more results "
                                       "(open it with `rerun FILE.rrd`)")
-    c.add_argument("results", nargs="+", help="result NetCDF file(s); series are named by "
+    c.add_argument("results", nargs="*", help="result NetCDF file(s); series are named by "
                                               "the file stems")
-    c.add_argument("-o", "--output", required=True, help="output .rrd file")
+    c.add_argument("-o", "--output", help="output .rrd file")
+    c.add_argument("--cases", metavar="CASES",
+                   help="several recordings in one process: a YAML/JSON file or an inline "
+                        "mapping {name: [result files]}; writes OUTDIR/<name>.rrd for each "
+                        "(all inputs are checked first)")
+    c.add_argument("--outdir", help="output folder of --cases")
     c.add_argument("--fps", type=float, default=60.0,
                    help="frames per simulated second of the 2D scene (0 = every sample; "
                         "default 60)")

@@ -13,7 +13,6 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
 
 from .scene import Scene
 from .trajectory import Trajectory
@@ -77,14 +76,17 @@ VARIABLES = {
 
 
 def versions() -> dict:
+    """Software versions recorded in every result (xarray's and netCDF4's read from the
+    installed distributions, so that writing a result does not import xarray)."""
+    from importlib.metadata import version
+
     import numba
-    import netCDF4
 
     from . import __version__
 
     return {"bumpsim_version": __version__, "numpy_version": np.__version__,
-            "numba_version": numba.__version__, "xarray_version": xr.__version__,
-            "netcdf4_version": netCDF4.__version__, "python_version": platform.python_version()}
+            "numba_version": numba.__version__, "xarray_version": version("xarray"),
+            "netcdf4_version": version("netCDF4"), "python_version": platform.python_version()}
 
 
 def history_line(what: str) -> str:
@@ -109,13 +111,15 @@ def time_seconds(ds: xr.Dataset) -> np.ndarray:
 
 
 def _var(dim, values, name, dtype=np.float64):
+    """``(dims, array, attrs)`` of one variable of :data:`VARIABLES`."""
     units, long_name = VARIABLES[name]
-    return xr.Variable(dim, np.asarray(values, dtype=dtype),
-                       attrs={"units": units, "long_name": long_name})
+    return ((dim,), np.asarray(values, dtype=dtype), {"units": units, "long_name": long_name})
 
 
-def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
-    """Build the result Dataset (SPEC §8.2) of one run."""
+def result_fields(scene: Scene, traj: Trajectory) -> tuple[dict, dict, dict]:
+    """The content of one run's result (SPEC §8.2) as plain numpy: ``(data_vars, coords,
+    attrs)``, variables as ``name -> (dims, array, attrs)``. :func:`to_dataset` and
+    :func:`write_result` both build on it, so the Dataset and the file hold the same thing."""
     from .solvers.setup import gravity_vector
 
     s = traj.samples
@@ -156,14 +160,13 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
                            ("base_clump_r", base.r)):
             data[name] = _var("base_clump_disc", vals / base.equivalent_radius, name)
     time = _var("time", s["time"], "time")
-    time.attrs.update(standard_name="time", axis="T", calendar="standard",
-                      comment="simulation time; the epoch in the units is nominal (CF needs "
-                              "one): time 0 is the start of the run. bumpsim.open_result reads "
-                              "it as float seconds (xarray's decode_times=False)")
+    time[2].update(standard_name="time", axis="T", calendar="standard",
+                   comment="simulation time; the epoch in the units is nominal (CF needs "
+                           "one): time 0 is the start of the run. bumpsim.open_result reads "
+                           "it as float seconds (xarray's decode_times=False)")
     coords = {"time": time}
-    ds = xr.Dataset(data, coords=coords)
 
-    e_t = ds["E_t"].values
+    e_t = data["E_t"][1]
     e_k0 = 0.5 * scene.body_mass * (scene.vx0 ** 2 + scene.vy0 ** 2)
     if scene.omega0:              # a start spinning (start.omega): E_k(0) includes ½ I ω0²
         e_k0 += 0.5 * float(traj.extra_attrs["body_inertia"]) * scene.omega0 ** 2
@@ -208,6 +211,16 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
     attrs.update(versions())
     attrs.update(traj.extra_attrs)
     attrs.update(regime_attrs(scene, traj, x_start))
+    return data, coords, attrs
+
+
+def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
+    """Build the result :class:`xarray.Dataset` (SPEC §8.2) of one run."""
+    import xarray as xr
+
+    data, coords, attrs = result_fields(scene, traj)
+    ds = xr.Dataset({k: xr.Variable(*v) for k, v in data.items()},
+                    coords={k: xr.Variable(*v) for k, v in coords.items()})
     ds.attrs.update(attrs)
     return ds
 
@@ -290,8 +303,52 @@ def write_netcdf(ds: xr.Dataset, path) -> Path:
     return Path(path)
 
 
+def write_result(scene: Scene, traj: Trajectory, path) -> Path:
+    """Write one run's result to ``path`` with the netCDF4 library alone: the file
+    :func:`write_netcdf` writes for :func:`to_dataset` (same variables, attributes, fill values,
+    compression and CF encoding; ``tests/test_result.py`` compares the two), without importing
+    xarray and pandas (~0.3 s of every ``bumpsim run`` process, issue 11)."""
+    return write_fields(result_fields(scene, traj), path)
+
+
+def write_fields(fields: tuple[dict, dict, dict], path) -> Path:
+    """Write ``(data_vars, coords, attrs)`` of :func:`result_fields` atomically to ``path``
+    (see :func:`write_result`), encoded as :func:`_cf_encoding` encodes the Dataset: zlib on
+    every variable, a NaN ``_FillValue`` on floats as xarray writes them but none on a
+    coordinate variable, no 64-bit integers."""
+    import netCDF4
+
+    data, coords, attrs = fields
+    variables = {**data, **coords}
+    dims = {}
+    for dim_names, values, _ in variables.values():
+        for d, n in zip(dim_names, values.shape):
+            dims.setdefault(d, n)
+    with atomic_output(path) as tmp:
+        with netCDF4.Dataset(tmp, "w", format="NETCDF4") as nc:
+            for d, n in dims.items():
+                nc.createDimension(d, n)
+            for name, (dim_names, values, var_attrs) in variables.items():
+                if values.dtype.kind in "iu" and values.dtype.itemsize > 4:
+                    fits = values.size == 0 or (values.min() >= np.iinfo(np.int32).min
+                                                and values.max() <= np.iinfo(np.int32).max)
+                    values = values.astype(np.int32 if fits else np.float64)
+                fill = np.nan if values.dtype.kind == "f" and name not in dims else None
+                v = nc.createVariable(name, values.dtype, dim_names, fill_value=fill,
+                                      zlib=True, complevel=4, shuffle=True)
+                v.set_auto_maskandscale(False)
+                v[...] = values
+                for k, a in var_attrs.items():
+                    v.setncattr(k, a)
+            for k, a in attrs.items():
+                nc.setncattr(k, a)
+    return Path(path)
+
+
 def open_result(path) -> xr.Dataset:
     """Load a result file fully into memory and close it (safe to overwrite afterwards); ``time``
     stays float seconds (``decode_times=False``, see :data:`TIME_UNITS`)."""
+    import xarray as xr
+
     with xr.open_dataset(path, engine="netcdf4", decode_times=False) as ds:
         return ds.load()

@@ -94,3 +94,50 @@ def test_restitution_command(capsys):
     assert main(["restitution", "0.5", "--law", "linear"]) == 0
     assert "e=0.1630" in capsys.readouterr().out
     assert main(["restitution", "--inverse", "0.5"]) == 0
+
+
+def test_run_cases_equal_single_runs(tmp_path, capsys):
+    """`run --cases`: several runs in one process give the files single runs give."""
+    import json
+
+    clump = os.path.join(os.path.dirname(__file__), "..", "config", "scenes", "clumps",
+                         "C1B2_restricted.yaml")
+    cases = {"beta~0.9": {"set": {"contact.damping": 0.9}},
+             "clump": {"scene": clump, "set": {"solver.t_max": 0.5}}}
+    assert main(["run", "-q", "--cases", json.dumps(cases), "--outdir", str(tmp_path / "d"),
+                 "--set", "start.vx=0.4"]) == 0
+    assert main(["run", "-q", "-o", str(tmp_path / "a.nc"), "--set", "start.vx=0.4",
+                 "--set", "contact.damping=0.9"]) == 0
+    assert main(["run", "-q", clump, "-o", str(tmp_path / "b.nc"), "--set", "start.vx=0.4",
+                 "--set", "solver.t_max=0.5"]) == 0
+    for case, single in (("beta~0.9", "a.nc"), ("clump", "b.nc")):
+        x, y = open_result(tmp_path / "d" / f"{case}.nc"), open_result(tmp_path / single)
+        assert x.attrs["scene"] == y.attrs["scene"]
+        for name in SAMPLE_VARS + COLLISION_VARS:
+            np.testing.assert_array_equal(x[name].values, y[name].values)
+
+
+@pytest.mark.parametrize("cases,message", [
+    ('{"a": {"set": {"contact.damping": 0.5}}, "b": {"set": {"contact.damping": 2}}}',
+     "case b: contact.damping = 2"),
+    ('{"a/b": {}}', "file-name-safe"),
+    ('{"a": {"sett": {}}}', "expected a file-name-safe name"),
+    ("[1, 2]", "no such file"),
+])
+def test_run_cases_bad_input_writes_nothing(tmp_path, capsys, cases, message):
+    out = tmp_path / "d"
+    assert main(["run", "--cases", cases, "--outdir", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert message in err and len(err.splitlines()) == 1
+    assert not out.exists()
+
+
+def test_record_cases(tmp_path, capsys):
+    a = tmp_path / "a.nc"
+    assert main(["run", "-q", "-o", str(a), "--set", "solver.t_max=0.3"]) == 0
+    cases = f'{{"one": ["{a}"], "two": ["{a}", "{a}"]}}'
+    assert main(["record", "-q", "--cases", cases, "--outdir", str(tmp_path / "r")]) == 0
+    assert sorted(p.name for p in (tmp_path / "r").iterdir()) == ["one.rrd", "two.rrd"]
+    bad = f'{{"one": ["{a}"], "two": ["{tmp_path / "missing.nc"}"]}}'
+    assert main(["record", "--cases", bad, "--outdir", str(tmp_path / "s")]) == 2
+    assert "no such file" in capsys.readouterr().err and not (tmp_path / "s").exists()

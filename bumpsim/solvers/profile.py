@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
 from .. import surfaces
@@ -164,18 +163,22 @@ def crest_points(base_x: np.ndarray, reach: np.ndarray, gx: float, gy: float):
             np.ascontiguousarray(np.stack([xs[right], ys[right]], axis=1)))
 
 
-@numba.njit(cache=True, error_model="numpy")
-def profile_floor(base_x, reach):
+def profile_floor(base_x, reach) -> float:
     """A lower bound (m) of the centroid profile's height: the lowest intersection of
     consecutive centroid circles (on ``[x_j, x_{j+1}]`` the envelope is at least that high; 0
-    where one circle does not reach over the other's centre line)."""
-    y_low = math.inf
-    for j in range(base_x.shape[0] - 1):
-        d = base_x[j + 1] - base_x[j]
-        a = (d * d + reach[j] * reach[j] - reach[j + 1] * reach[j + 1]) / (2.0 * d)
-        h2 = reach[j] * reach[j] - a * a
-        y = math.sqrt(h2) if h2 > 0.0 and 0.0 <= a <= d else 0.0
-        y_low = min(y_low, y)
+    where one circle does not reach over the other's centre line).
+
+    numpy, not a jitted loop: called once per run from Python, where a separately cached numba
+    function costs a cache load per process (~20 ms) for microseconds of work (issue 11); the
+    element-wise operations are those of the loop, so the value is the same to the bit."""
+    base_x = np.asarray(base_x, dtype=np.float64)
+    reach = np.asarray(reach, dtype=np.float64)
     if base_x.shape[0] < 2:
-        y_low = 0.0
-    return y_low
+        return 0.0
+    d = base_x[1:] - base_x[:-1]
+    r0, r1 = reach[:-1], reach[1:]
+    a = (d * d + r0 * r0 - r1 * r1) / (2.0 * d)
+    h2 = r0 * r0 - a * a
+    ok = (h2 > 0.0) & (a >= 0.0) & (a <= d)
+    y = np.where(ok, np.sqrt(np.where(ok, h2, 0.0)), 0.0)
+    return float(y.min())

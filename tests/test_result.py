@@ -1,0 +1,78 @@
+"""Result files: the xarray-free writer of ``bumpsim run`` (result.write_result) writes the file
+that write_netcdf(to_dataset(...)) writes — same dimensions, variables, dtypes, values, fill
+values, compression, chunking and attributes — for the DEM disc and body kernels, the rigid
+solvers and a run without collisions; and the fast CLI does not import xarray."""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+import pytest
+import xarray as xr
+
+import bumpsim
+from bumpsim.result import open_result, to_dataset, write_netcdf, write_result
+from bumpsim.solvers import simulate
+
+ROOT = Path(__file__).resolve().parents[1]
+
+SCENES = {
+    "dem": {"solver": {"t_max": 2.0}},
+    "event": {"solver": {"method": "event"}},
+    "paper": {"solver": {"method": "paper", "t_max": 1.0}},
+    "clump": str(ROOT / "config" / "scenes" / "clumps" / "C1B2_restricted.yaml"),
+    "no_collision": {"start": {"vx": -0.5}, "solver": {"t_max": 0.01}},
+}
+
+
+def _attr_equal(a, b) -> bool:
+    if isinstance(a, str) or isinstance(b, str):
+        return type(a) is type(b) and a == b
+    return np.asarray(a).dtype == np.asarray(b).dtype and np.array_equal(a, b, equal_nan=True)
+
+
+@pytest.mark.parametrize("name", list(SCENES))
+def test_direct_writer_matches_xarray_writer(name, tmp_path):
+    scene = bumpsim.load_scene(SCENES[name])
+    traj = simulate(scene)
+    direct, via = tmp_path / "direct.nc", tmp_path / "xarray.nc"
+    write_result(scene, traj, direct)
+    write_netcdf(to_dataset(scene, traj), via)
+    with netCDF4.Dataset(direct) as a, netCDF4.Dataset(via) as b:
+        assert a.data_model == b.data_model
+        assert sorted(a.ncattrs()) == sorted(b.ncattrs())
+        for k in b.ncattrs():
+            assert _attr_equal(a.getncattr(k), b.getncattr(k)), k
+        assert ({k: (len(d), d.isunlimited()) for k, d in a.dimensions.items()}
+                == {k: (len(d), d.isunlimited()) for k, d in b.dimensions.items()})
+        assert sorted(a.variables) == sorted(b.variables)
+        for k, vb in b.variables.items():
+            va = a[k]
+            assert (va.dtype, va.dimensions) == (vb.dtype, vb.dimensions), k
+            assert va.filters() == vb.filters() and va.chunking() == vb.chunking(), k
+            assert sorted(va.ncattrs()) == sorted(vb.ncattrs()), k
+            for att in vb.ncattrs():
+                assert _attr_equal(va.getncattr(att), vb.getncattr(att)), (k, att)
+            va.set_auto_maskandscale(False)
+            vb.set_auto_maskandscale(False)
+            assert np.array_equal(va[...], vb[...], equal_nan=True), k
+    if name == "no_collision":
+        assert open_result(direct).sizes["collision"] == 0
+    assert open_result(direct).identical(open_result(via))
+    assert xr.open_dataset(direct).attrs["xarray_version"] == xr.__version__
+
+
+def test_run_command_imports_no_xarray(tmp_path):
+    """`bumpsim run` writes its result without importing xarray or pandas (start-up cost)."""
+    out = tmp_path / "o.nc"
+    code = ("import sys; from bumpsim.cli import main; "
+            f"rc = main(['run', '-q', '-o', {str(out)!r}, '--set', 'solver.t_max=0.2']); "
+            "heavy = sorted(m for m in ('xarray', 'pandas', 'matplotlib', 'rerun') "
+            "if m in sys.modules); print(rc, heavy)")
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                       check=True)
+    assert r.stdout.split() == ["0", "[]"], r.stdout + r.stderr
+    assert open_result(out).attrs["status"] == "t_max"
