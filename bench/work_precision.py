@@ -13,7 +13,8 @@ discs).
 Methods and references
 - ``dem`` at Δt = 1e-4 … 1e-7 s and at the ``dt: auto`` default; reference: a converged DEM run
   at ``DT_REF`` = 2.5e-8 s (its own error is estimated from a second run at 2·DT_REF,
-  Richardson: |ref(2Δt) − ref(Δt)|/3, and written to the file).
+  Richardson: |ref(2Δt) − ref(Δt)|/3, and written to the file; the run at 2·DT_REF is the
+  ladder's own when the ladder has that step).
 - ``paper`` (the paper's time-stepped rigid algorithm) at Δt = 1e-3 … 1e-6 s, and ``event``
   (exact event-driven rigid solver); reference: ``event`` with the same restitution
   (``kawaguchi``). The paper's algorithm ends at the first turning point while sliding, so its
@@ -129,18 +130,21 @@ def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None)
         print(f"{scene}: DEM reference at dt = {dt_ref:g} s", flush=True)
         t0 = time.perf_counter()
         ref = bumpsim.run(_cfg(base, {"dt": dt_ref}))
-        ref2 = bumpsim.run(_cfg(base, {"dt": 2 * dt_ref}))
         curve = first_passage(ref["S"].values, ref["vx"].values)
+        auto = setup.time_step(bumpsim.load_scene(_cfg(base, {})))
+        dem = {dt: run_timed(base, {"dt": dt}) for dt in dem_dts + [auto]}
+        # the Richardson partner at 2·dt_ref: the ladder's own run when it has that step
+        twice = [dt for dt in dem_dts if abs(dt - 2 * dt_ref) <= 1e-12 * dt]
+        ref2 = dem[twice[0]][0] if twice else bumpsim.run(_cfg(base, {"dt": 2 * dt_ref}))
         ref_S = float(ref.attrs["S_stop"])
         info = {"dt_ref": dt_ref, "S_stop_ref": ref_S, "status_ref": ref.attrs["status"],
                 "wall_ref": float(ref.attrs["wall_seconds"]),
                 "ref_err_S_stop_richardson": abs(float(ref2.attrs["S_stop"]) - ref_S) / 3,
                 "ref_rms_vx_richardson": rms_vx(ref2, curve) / 3,
                 "ref_energy_residual": float(ref.attrs["energy_residual"])}
-        print(f"  reference done in {time.perf_counter() - t0:.0f} s: {info}", flush=True)
-        auto = setup.time_step(bumpsim.load_scene(_cfg(base, {})))
-        for dt in dem_dts + [auto]:
-            ds, wall = run_timed(base, {"dt": dt})
+        print(f"  reference and DEM runs done in {time.perf_counter() - t0:.0f} s: {info}",
+              flush=True)
+        for dt, (ds, wall) in dem.items():
             record(rows, scene, "dem_auto" if dt == auto else "dem", dt, ds, wall,
                    f"dem dt={dt_ref:g}", ref_S, curve)
         # rigid: event (kawaguchi) is the reference of paper

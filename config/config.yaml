@@ -106,9 +106,12 @@ recording:               # results/recordings/<case>.rrd, DEM and event of a cas
   fps: 60
 
 work_precision:          # SPEC §7 / issue 7: results/work_precision/, figures/work_precision.png
-  dem_dt: [1.0e-4, 1.0e-5, 1.0e-6]            # DEM time steps (s); the dt: auto point is added
-  paper_dt: [1.0e-3, 1.0e-4, 1.0e-5, 1.0e-6]  # time steps of the paper's rigid algorithm (s)
-  dt_ref: 5.0e-7         # converged DEM reference (s); bench/ default 2.5e-8 (minutes)
+  dem_dt: [1.0e-4, 3.0e-5, 1.0e-5]            # DEM time steps (s); the dt: auto point is added
+  paper_dt: [1.0e-3, 1.0e-4, 1.0e-5]          # time steps of the paper's rigid algorithm (s)
+  # converged DEM reference (s); its own error (Richardson, from a run at 2 dt_ref) is written
+  # beside the table: ~1e-6 m/s in v_x at 5e-7, 6x below the smallest DEM error above.
+  # bench/work_precision.py alone: dt_ref 2.5e-8 and Δt down to 1e-7 (minutes)
+  dt_ref: 5.0e-7
   scenes: [validation, mixed]
 
 incline:                 # SPEC §9 / issue 12: inclined lines (docs/incline.md); DEM unless said

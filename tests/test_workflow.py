@@ -229,7 +229,7 @@ def test_ci_nothing_to_rerun_and_one_value_reruns_its_dependents(ci_run):
     r = snakemake("-n", "--directory", work, "--configfile", CI_CONFIG, changed)
     assert r.returncode == 0, r.stderr[-2000:]
     counts = job_counts(r.stdout + r.stderr)
-    assert counts == {"simulate": 1, "figures_energy_budget": 1, "compare": 1,
+    assert counts == {"simulate_energy_budget": 1, "figures_energy_budget": 1, "compare": 1,
                       "benchmarks": 1, "all": 1}
 
 

@@ -2,8 +2,8 @@
 # recordings per case, the targets of `rule all`. No rules here and no physics (the rules call
 # the bumpsim CLI; the work-precision one calls bench/work_precision.py).
 import itertools
+import json
 import math
-import re
 import shlex
 import shutil
 import sys
@@ -284,11 +284,24 @@ BATCHES = {"gap_sweep": _gap_batches(), "mixed": _mixed_batches(),
 EXTRA_RUNS = {"mixed": _mixed_sample_runs(), "incline": _incline_recording_runs()}
 
 
-def scene_overrides(wildcards) -> dict:
-    """The scene overrides of one run of rule simulate."""
-    exp, case = wildcards.experiment, wildcards.case
-    table = CASES.get(exp, {})
-    return table[case] if case in table else EXTRA_RUNS[exp][case]
+def _plain(value):
+    """numpy scalars of the case tables -> Python scalars (for JSON)."""
+    return value.item() if hasattr(value, "item") else value
+
+
+def run_cases(exp) -> dict:
+    """case -> (scene file or None, scene overrides) of every single run of one experiment that
+    the targets need (its case table, and the mixed samples that are recorded)."""
+    out = {c: (SCENE_FILES.get(exp, {}).get(c), o) for c, o in CASES.get(exp, {}).items()}
+    out.update({c: (None, EXTRA_RUNS[exp][c]) for c in recorded_runs(exp)})
+    return out
+
+
+def cases_arg(exp) -> str:
+    """The `bumpsim run --cases` mapping of one experiment (inline JSON, shell-quoted)."""
+    cases = {c: {"scene": f, "set": {k: _plain(v) for k, v in o.items()}}
+             for c, (f, o) in run_cases(exp).items()}
+    return shlex.quote(json.dumps(cases, separators=(",", ":")))
 
 
 #: recording name -> (experiment, [run result files]) of every case that can be recorded
@@ -296,8 +309,6 @@ ALL_RECORDINGS = {}
 for _exp, _names in RECORDING_OF.items():
     for _case, _name in _names.items():
         ALL_RECORDINGS.setdefault(_name, (_exp, []))[1].append(f"{RES}/{_exp}/runs/{_case}.nc")
-#: regex of the {recording} wildcard of rule record
-RECORDING_NAMES = "|".join(map(re.escape, ALL_RECORDINGS)) or "(?!)"
 
 
 def batch_args(wildcards) -> str:
@@ -345,6 +356,12 @@ def recordings(exp) -> list:
     return [f"{RES}/recordings/{n}.rrd" for n, (e, _) in ALL_RECORDINGS.items() if e == exp]
 
 
+def record_cases_arg(exp) -> str:
+    """The `bumpsim record --cases` mapping of one experiment (inline JSON, shell-quoted)."""
+    cases = {n: fs for n, (e, fs) in ALL_RECORDINGS.items() if e == exp}
+    return shlex.quote(json.dumps(cases, separators=(",", ":")))
+
+
 def recorded_runs(exp) -> list:
     """Case names of the single runs made only for a recording (the mixed samples)."""
     return list(EXTRA_RUNS.get(exp, {})) if RECORD and exp in RECORDED else []
@@ -375,6 +392,10 @@ def batches(exp) -> list:
 def summary(exp) -> str:
     return f"{RES}/{exp}/summary.nc"
 
+
+#: experiments whose single runs are made by a rule simulate_<experiment> (run files)
+SINGLE_RUN_EXPERIMENTS = ["validation", "damping", "energy_loss", "energy_budget", "clumps",
+                          "mixed", "incline"]
 
 #: experiments with a summary file (all but the single-run energy budget)
 SUMMARIZED = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions",
@@ -451,15 +472,15 @@ def benchmark_files() -> list:
     for exp, on in ENABLED.items():
         if not on:
             continue
-        out += [f"{BENCH}/simulate/{exp}/{c}.tsv" for c in CASES.get(exp, {})]
-        out += [f"{BENCH}/simulate/{exp}/{c}.tsv" for c in recorded_runs(exp)]
+        if run_cases(exp):
+            out.append(f"{BENCH}/simulate/{exp}.tsv")
         out += [f"{BENCH}/batch/{exp}/{c}.tsv" for c in BATCHES.get(exp, {})]
         if exp in SUMMARIZED:
             out.append(f"{BENCH}/summarize/{exp}.tsv")
     out += [f"{BENCH}/figures/{exp}.tsv" for exp in FIGURES if ENABLED.get(exp)]
     if C["comparison"]:
         out.append(f"{BENCH}/compare/paper_comparison.tsv")
-    out += [f"{BENCH}/record/{Path(r).stem}.tsv" for e in RECORDED for r in recordings(e)]
+    out += [f"{BENCH}/record/{e}.tsv" for e in RECORDED if recordings(e)]
     if ENABLED.get("work_precision"):
         out.append(f"{BENCH}/work_precision/work_precision.tsv")
     if ENABLED.get("incline"):

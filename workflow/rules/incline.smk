@@ -3,7 +3,7 @@
 # the friction law mu_eff = tan(theta) vs v-bar beside the horizontal runs' law, independence of
 # the material and of the start, trapping distances, the theta x R/r phase diagram and random
 # spacing (docs/incline.md). The batches are the `incline` table of common.smk (rule batch of
-# simulate.smk); the steady and accelerating runs of the recording go through rule simulate.
+# simulate.smk); the steady and accelerating runs of the recording go through rule simulate_incline.
 # `snakemake incline` builds this part.
 
 

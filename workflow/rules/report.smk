@@ -23,27 +23,34 @@ rule compare:
         "{params.cli} compare {params.inputs} -o {output.md} --csv {output.csv} > {log} 2>&1"
 
 
-rule record:
-    """A rerun recording of one case (`bumpsim record`): its DEM and event runs together (series
-    named by the run files' stems), e.g. validation_v0~0.5.rrd, clumps_C1B2_free.rrd,
-    mixed_sample~001.rrd (both gap readings)."""
-    input:
-        lambda wc: ALL_RECORDINGS[wc.recording][1],
-    output:
-        f"{RES}/recordings/{{recording}}.rrd",
-    wildcard_constraints:
-        recording=RECORDING_NAMES,
-    params:
-        fps=C["recording"]["fps"],
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/record/{{recording}}.log",
-    benchmark:
-        f"{BENCH}/record/{{recording}}.tsv"
-    conda:
-        ENV
-    shell:
-        "CI=true {params.cli} record {input} -o {output} --fps {params.fps} > {log} 2>&1"
+# rule record_<experiment>: the rerun recordings of one experiment's cases in one process
+# (`bumpsim record --cases`), e.g. validation_v0~0.5.rrd (its DEM and event runs together, series
+# named by the run files' stems), clumps_C1B2_free.rrd, mixed_sample~001.rrd (both gap readings).
+for _exp in RECORDED:
+    if not recordings(_exp):
+        continue
+
+    rule:
+        name:
+            f"record_{_exp}"
+        input:
+            sorted({f for n, (e, fs) in ALL_RECORDINGS.items() if e == _exp for f in fs}),
+        output:
+            recordings(_exp),
+        params:
+            cases=record_cases_arg(_exp),
+            outdir=lambda wc, output: os.path.dirname(output[0]),
+            fps=C["recording"]["fps"],
+            cli=BUMPSIM,
+        log:
+            f"{LOG}/record/{_exp}.log",
+        benchmark:
+            f"{BENCH}/record/{_exp}.tsv"
+        conda:
+            ENV
+        shell:
+            "CI=true {params.cli} record --cases {params.cases} --outdir {params.outdir} "
+            "--fps {params.fps} > {log} 2>&1"
 
 
 rule work_precision:

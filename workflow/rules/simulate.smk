@@ -1,26 +1,35 @@
-# The three mechanisms every experiment uses: one run per job (simulate), many runs in one
-# process (batch, for sweeps of cheap runs), and gathering runs into one summary (summarize).
+# The three mechanisms every experiment uses: its single runs in one job (simulate_<exp>), sweeps
+# of cheap runs in one process each (batch), and gathering runs into one summary (summarize).
 # What each experiment runs is in the case tables of common.smk.
 
 
-rule simulate:
-    """One scene -> one result NetCDF (`bumpsim run`): the trajectory cases, and the mixed
-    samples that are recorded (the same scene as in their batch)."""
-    input:
-        lambda wc: SCENE_FILES.get(wc.experiment, {}).get(wc.case, []),
-    output:
-        f"{RES}/{{experiment}}/runs/{{case}}.nc",
-    params:
-        sets=lambda wc: set_args(scene_overrides(wc)),
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/simulate/{{experiment}}/{{case}}.log",
-    benchmark:
-        f"{BENCH}/simulate/{{experiment}}/{{case}}.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} run {input} -o {output} {params.sets} > {log} 2>&1"
+# rule simulate_<experiment>: all single runs of one experiment in one process (`bumpsim run
+# --cases`: one interpreter start and one numba cache load for all of them, where a job per run
+# paid ~0.5-1 s each). Any run file, or `snakemake --forcerun simulate_validation`, reruns the
+# experiment's job.
+for _exp in SINGLE_RUN_EXPERIMENTS:
+    if not run_cases(_exp):
+        continue
+
+    rule:
+        name:
+            f"simulate_{_exp}"
+        input:
+            sorted({f for f, _ in run_cases(_exp).values() if f}),
+        output:
+            [f"{RES}/{_exp}/runs/{c}.nc" for c in run_cases(_exp)],
+        params:
+            cases=cases_arg(_exp),
+            outdir=lambda wc, output: os.path.dirname(output[0]),
+            cli=BUMPSIM,
+        log:
+            f"{LOG}/simulate/{_exp}.log",
+        benchmark:
+            f"{BENCH}/simulate/{_exp}.tsv"
+        conda:
+            ENV
+        shell:
+            "{params.cli} run --cases {params.cases} --outdir {params.outdir} > {log} 2>&1"
 
 
 rule batch:
