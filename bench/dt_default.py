@@ -29,11 +29,12 @@ from __future__ import annotations
 
 import argparse
 import glob
+import json
 import time
 
 import numpy as np
 
-from _common import ROOT, bumpsim, machine, md_table, write_json, write_text
+from _common import RESULTS, ROOT, bumpsim, machine, md_table, write_json, write_text
 from work_precision import first_passage, rms_vx
 
 LADDER = [0.005, 0.0075, 0.01, 0.0125, 0.015, 0.02, 0.03, 0.05, 0.07, 0.1]
@@ -86,70 +87,103 @@ def accuracy_scenes(mixed_samples) -> dict:
     return out
 
 
-def measure(ladder, mixed_samples, n_population, full_betas):
+def _accuracy_case(job):
+    """Reference and ladder runs of one accuracy scene (dense output for v_x(S))."""
+    base, ladder = job
+    ref = run(base, {"dt": DT_REF}, dense=True)
+    curve = first_passage(ref["S"].values, ref["vx"].values)
+    rows = {}
+    for s in ladder:
+        ds = run(base, {"dt_safety": s}, dense=True)
+        rows[s] = {**summary(ds), "rms_vx": rms_vx(ds, curve),
+                   "err_S_stop": abs(float(ds.attrs["S_stop"]) - float(ref.attrs["S_stop"]))}
+    return {"reference": summary(ref), "forward_range": float(curve[0].max()), "ladder": rows}
+
+
+def _convention_case(job):
+    (mass, dashpot, beta, v0), in_rule, ladder = job
+    base = convention_scene(mass, dashpot, beta, v0)
+    return {"damping_mass": mass, "dashpot": dashpot, "beta": beta, "v0": v0,
+            "in_rule": in_rule, "reference": summary(run(base, {"dt": DT_REF})),
+            "reference_half": summary(run(base, {"dt": DT_REF / 2})) if in_rule else None,
+            "ladder": {s: summary(run(base, {"dt_safety": s})) for s in ladder}}
+
+
+def _clump_case(job):
+    """A clump scene at Δt = DT_REF and on the ladder; a run that raises is recorded as such."""
+    path, ladder = job
+
+    def one(override):
+        try:
+            return summary(bumpsim.run(path, [override]))
+        except Exception as exc:                 # e.g. SceneError of a trough start
+            return {"status": "error", "error": f"{type(exc).__name__}: {exc}",
+                    "S_stop": float("nan"), "rest_trough": -1}
+
+    return {"reference": one(f"solver.dt={DT_REF}"),
+            "ladder": {s: one(f"solver.dt_safety={s}") for s in ladder}}
+
+
+def _pool_map(fn, jobs, workers):
+    if workers <= 1:
+        return [fn(j) for j in jobs]
+    import multiprocessing as mp
+
+    with mp.get_context("fork").Pool(workers) as pool:
+        return pool.map(fn, jobs, chunksize=1)
+
+
+def measure(ladder, mixed_samples, n_population, full_betas, workers=2, checkpoint=None):
+    """Run every stage (each case in a pool of ``workers`` processes; results are
+    deterministic, the pool only shares the load). After each stage the results so far are
+    written to ``checkpoint``; with ``checkpoint`` holding finished stages they are reused."""
     t_start = time.perf_counter()
+    res = {}
+    if checkpoint is not None and checkpoint.exists():
+        res = json.loads(checkpoint.read_text(), object_hook=_float_keys)
     run(VALIDATION, {"dt": 1e-4})                                  # JIT / cache warm-up
-    res = {"accuracy": {}, "conventions": {}, "population": {}, "clumps": {}}
-
-    # 1-2: energy residual and RMS v_x(S) on the validation scene and the mixed samples
-    for name, base in accuracy_scenes(mixed_samples).items():
-        ref = run(base, {"dt": DT_REF}, dense=True)
-        curve = first_passage(ref["S"].values, ref["vx"].values)
-        rows = {}
-        for s in ladder:
-            ds = run(base, {"dt_safety": s}, dense=True)
-            rows[s] = {**summary(ds), "rms_vx": rms_vx(ds, curve),
-                       "err_S_stop": abs(float(ds.attrs["S_stop"]) - float(ref.attrs["S_stop"]))}
-        res["accuracy"][name] = {"reference": summary(ref), "ladder": rows}
-        worst = max(rows[s]["rms_vx"] for s in ladder)
-        print(f"{name}: ref S={ref.attrs['S_stop']:.6f} trough {ref.attrs['rest_trough']}; "
-              f"worst rms_vx {worst:.2e}  [{time.perf_counter() - t_start:.0f} s]", flush=True)
-
-    # 3: rest troughs of the conventions sweep
-    betas = [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9] if full_betas else [0.5, 0.9]
-    for mass in ("reduced", "body"):
-        for dashpot in ("full", "no_tension"):
-            for beta in betas:
-                for v0 in (0.3, 0.5, 1.0):
-                    base = convention_scene(mass, dashpot, beta, v0)
-                    ref = summary(run(base, {"dt": DT_REF}))
-                    in_rule = beta in (0.5, 0.9)
-                    ref2 = summary(run(base, {"dt": DT_REF / 2})) if in_rule else None
-                    rows = {s: summary(run(base, {"dt_safety": s})) for s in ladder}
-                    key = f"{mass}/{dashpot}/beta={beta}/v0={v0}"
-                    res["conventions"][key] = {
-                        "damping_mass": mass, "dashpot": dashpot, "beta": beta, "v0": v0,
-                        "in_rule": in_rule, "reference": ref, "reference_half": ref2,
-                        "ladder": rows}
-                    moved = [s for s in ladder if rows[s]["rest_trough"] != ref["rest_trough"]]
-                    half = ref2["rest_trough"] if ref2 else "-"
-                    print(f"{key}: ref trough {ref['rest_trough']} (dt/2: {half}); "
-                          f"moved at {moved}  "
-                          f"[{time.perf_counter() - t_start:.0f} s]", flush=True)
-
-    # info: the same measures on a population of the workflow's mixed samples
-    for k in range(n_population):
-        base = mixed_scene(k)
-        ref = run(base, {"dt": DT_REF}, dense=True)
-        curve = first_passage(ref["S"].values, ref["vx"].values)
-        rows = {}
-        for s in ladder:
-            ds = run(base, {"dt_safety": s}, dense=True)
-            rows[s] = {**summary(ds), "rms_vx": rms_vx(ds, curve)}
-        res["population"][k] = {"reference": summary(ref), "forward_range": float(curve[0].max()),
-                                "ladder": rows}
-    print(f"mixed population done [{time.perf_counter() - t_start:.0f} s]", flush=True)
-
-    # info: clump cases (their kernel uses the same dt_safety)
-    for path in sorted(glob.glob(str(ROOT / "config" / "scenes" / "clumps" / "*.yaml"))):
-        name = path.rsplit("/", 1)[1].removesuffix(".yaml")
-        ref = summary(bumpsim.run(path, [f"solver.dt={DT_REF}"]))
-        rows = {s: summary(bumpsim.run(path, [f"solver.dt_safety={s}"])) for s in ladder}
-        res["clumps"][name] = {"reference": ref, "ladder": rows}
-        print(f"clump {name}: ref S={ref['S_stop']:.6f} [{time.perf_counter() - t_start:.0f} s]",
-              flush=True)
+    betas_rule = [0.5, 0.9]
+    betas_info = [b for b in (0.1, 0.2, 0.3, 0.4, 0.6, 0.7, 0.8) if full_betas]
+    combos = [(m, d) for m in ("reduced", "body") for d in ("full", "no_tension")]
+    stages = [
+        ("accuracy", _accuracy_case,
+         {name: (base, ladder) for name, base in accuracy_scenes(mixed_samples).items()}),
+        ("conventions", _convention_case,
+         {f"{m}/{d}/beta={b}/v0={v}": ((m, d, b, v), True, ladder)
+          for m, d in combos for b in betas_rule for v in (0.3, 0.5, 1.0)}),
+        ("clumps", _clump_case,
+         {p.rsplit("/", 1)[1].removesuffix(".yaml"): (p, ladder) for p in
+          sorted(glob.glob(str(ROOT / "config" / "scenes" / "clumps" / "*.yaml")))}),
+        ("population", _accuracy_case,
+         {str(k): (mixed_scene(k), ladder) for k in range(n_population)}),
+        ("conventions_info", _convention_case,
+         {f"{m}/{d}/beta={b}/v0={v}": ((m, d, b, v), False, ladder)
+          for m, d in combos for b in betas_info for v in (0.3, 0.5, 1.0)}),
+    ]
+    for stage, fn, jobs in stages:
+        done = res.get(stage, {})
+        todo = {k: j for k, j in jobs.items() if k not in done}
+        if todo:
+            done.update(zip(todo, _pool_map(fn, list(todo.values()), workers)))
+        res[stage] = {k: done[k] for k in jobs}
+        print(f"{stage}: {len(jobs)} cases ({len(todo)} run) "
+              f"[{time.perf_counter() - t_start:.0f} s]", flush=True)
+        if checkpoint is not None:
+            checkpoint.write_text(json.dumps(res, default=float))
+    res["conventions"] = {**res["conventions"], **res.pop("conventions_info")}
     res["seconds"] = time.perf_counter() - t_start
     return res
+
+
+def _float_keys(d):
+    """JSON object hook: ladder keys (dt_safety values) back to floats."""
+    out = {}
+    for k, v in d.items():
+        try:
+            out[float(k) if "." in k else k] = v
+        except ValueError:
+            out[k] = v
+    return out
 
 
 def verdicts(res, ladder) -> dict:
@@ -202,7 +236,7 @@ def markdown(res, v, ladder, meta) -> str:
                      "all equal" if p["troughs_ok"] else f"{len(p['troughs_moved'])} moved",
                      "**yes**" if p["ok"] else "no"))
     lines.append(md_table(["dt_safety", "Δt validation (s)", "steps per period",
-                           "steps (validation)", "kernel (s)", "max energy residual",
+                           "steps (validation)", "kernel (s; see the load)", "max energy residual",
                            "max RMS Δv_x (m/s)", "rest troughs", "all hold"], rows))
     names = {"energy_ok": "energy residual", "rms_ok": "RMS Δv_x(S)", "troughs_ok": "rest troughs"}
     lines.append("\nEach criterion alone would allow: " + ", ".join(
@@ -268,6 +302,10 @@ def markdown(res, v, ladder, meta) -> str:
             f"{d['ladder'][s]['status']})" for s in ladder])
     lines.append(md_table(hdr, rows))
     lines.append("\nCells: S_stop − S_stop(ref) (rest trough, status).\n")
+    errors = sorted({r["error"] for d in res["clumps"].values()
+                     for r in [d["reference"], *d["ladder"].values()] if "error" in r})
+    if errors:
+        lines.append("Runs that raised: " + "; ".join(errors) + "\n")
     return "\n".join(lines)
 
 
@@ -280,19 +318,42 @@ def main(argv=None):
                    help="mixed samples in the rule (default: %(default)s)")
     p.add_argument("--population", type=int, default=40,
                    help="mixed samples 0..n-1 measured beside the rule (info)")
+    p.add_argument("--workers", type=int, default=2, help="processes (default 2)")
+    p.add_argument("--report-partial", action="store_true",
+                   help="only write the tables of the stages finished in the checkpoint")
+    p.add_argument("--resume", action="store_true",
+                   help="reuse the finished stages of bench/results/dt_default.partial.json")
     a = p.parse_args(argv)
     import os
 
     meta = machine()
     ladder = sorted(a.ladder)
     n_population = min(10, a.population) if a.quick else a.population
-    res = measure(ladder, a.mixed, n_population, full_betas=not a.quick)
+    ckpt = RESULTS / "dt_default.partial.json"
+    if a.report_partial:            # the tables of the finished stages, nothing run
+        res = json.loads(ckpt.read_text(), object_hook=_float_keys)
+        res.setdefault("population", {})
+        res["conventions"] = {**res.get("conventions", {}), **res.pop("conventions_info", {})}
+        res.setdefault("clumps", {})
+        res.setdefault("seconds", float("nan"))
+        res["load_end"] = os.getloadavg()[0]
+        v = verdicts(res, ladder)
+        write_text(markdown(res, v, ladder, meta) + "\n(Partial: the stages finished so far.)\n",
+                   "dt_default.md")
+        print(f"chosen dt_safety = {v['chosen']}")
+        return
+    if not a.resume and ckpt.exists():
+        ckpt.unlink()
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    res = measure(ladder, a.mixed, n_population, full_betas=not a.quick, workers=a.workers,
+                  checkpoint=ckpt)
     res["load_end"] = os.getloadavg()[0]
     v = verdicts(res, ladder)
     out = {"machine": meta, "ladder": ladder, "dt_ref": DT_REF, "bounds":
            {"energy_residual": ENERGY_MAX, "rms_vx": RMS_VX_MAX}, "results": res, "verdict": v}
     write_json(out, "dt_default.json")
     write_text(markdown(res, v, ladder, meta), "dt_default.md")
+    ckpt.unlink()
     print(f"chosen dt_safety = {v['chosen']}")
 
 

@@ -72,6 +72,12 @@ METRICS = {   # name: (units, long name)
 }
 
 
+#: the DEM time step of this study: dt_safety 0.005 (the package default when it was made;
+#: pinned so that docs/stiffness_convergence.md stays reproducible; the default is 0.01 since
+#: issue 11, and the study shows the DEM converged in Δt either way)
+DT_SAFETY = 0.005
+
+
 def scene_dict(G: float, v0: float, beta: float, damping_mass: str, method: str,
                output_every: float = 1e-3, t_max: float = 60.0, dashpot: str = "full") -> dict:
     """The validation scene (SPEC §8.1 defaults) with these settings."""
@@ -79,6 +85,7 @@ def scene_dict(G: float, v0: float, beta: float, damping_mass: str, method: str,
                         "damping_mass": damping_mass, "dashpot": dashpot},
             "start": {"vx": float(v0)},
             "solver": {"method": method, "restitution": "matched", "dt": "auto",
+                       "dt_safety": DT_SAFETY,
                        "output_every": float(output_every), "t_max": float(t_max)}}
 
 

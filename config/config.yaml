@@ -22,7 +22,7 @@ comparison: true         # results/paper_comparison.md + .csv (needs the experim
 benchmarks: true         # results/benchmarks.csv from every job's benchmark TSV
 
 # Scene keys (dotted, as `bumpsim run --set`) applied to every run of every experiment,
-# e.g. {solver.dt_safety: 0.01} for a faster, coarser DEM time step.
+# e.g. {solver.dt_safety: 0.005} for a finer DEM time step (default 0.01).
 scene: {}
 
 # --- experiments -------------------------------------------------------------------------------

@@ -60,12 +60,21 @@ def test_restitution_rejects_bad_beta():
         restitution(1.0)
 
 
+#: the time step of the head-on tests: ``dt_safety`` 0.005 (the default until issue 11), pinned
+#: so that these tests measure the kernel against the helper, not the default. At the default
+#: 0.01 the single-impact e is off by up to 1.3e-3 (measured: 5e-4-1.3e-3 for the four cases
+#: below), inside the accuracy rule the default is chosen by (docs/performance.md).
+HEAD_ON_SAFETY = 0.005
+
+
 def head_on(scene_over, v_in, dt=None):
     """One head-on impact of the validation body on a lone base disc, gravity off.
 
-    ``dt=None``: the default (auto) time step of the validation scene with this contact."""
+    ``dt=None``: the auto time step of the validation scene with this contact at
+    ``dt_safety = HEAD_ON_SAFETY``."""
     if dt is None:
-        dt = setup.time_step(bumpsim.load_scene({"contact": scene_over.get("contact", {})}))
+        dt = setup.time_step(bumpsim.load_scene({"contact": scene_over.get("contact", {}),
+                                                 "solver": {"dt_safety": HEAD_ON_SAFETY}}))
     cfg = {"surface": {"kind": "explicit", "radii": [0.05, 0.05], "gaps": [0.5]},
            "gravity": 0.0, "solver": {"dt": dt, "t_max": 0.05}}
     for sec, vals in scene_over.items():
@@ -101,10 +110,12 @@ def test_linear_head_on_converges_first_order():
     """The linear dashpot force jumps at contact onset and release, so the kernel's e converges
     as O(Δt) with a phase-dependent constant (measured 1.4e-3, 1.5e-5, 1.5e-5, 1.6e-6 at Δt/1,
     /10, /100, /1000); the Hertz dashpot rises as δ^{1/4} and fares better. Asserted: the
-    error stays under the first-order bound 2e-3 · (Δt/Δt_default)."""
+    error stays under the first-order bound 2e-3 · (Δt/Δt_1), Δt_1 the auto step at
+    ``dt_safety = HEAD_ON_SAFETY``."""
     contact = {"damping": 0.4, "damping_mass": "body", "law": "linear", "stiffness": 1e9}
     e_ref = restitution(0.4, "linear")
-    dt = setup.time_step(bumpsim.load_scene({"contact": contact}))
+    dt = setup.time_step(bumpsim.load_scene({"contact": contact,
+                                             "solver": {"dt_safety": HEAD_ON_SAFETY}}))
     for f in (1, 10, 100, 1000):
         assert abs(head_on({"contact": contact}, 0.5, dt / f)[0] - e_ref) < 2e-3 / f
 

@@ -13,10 +13,17 @@ def run(**sections):
     return bumpsim.run({k: v for k, v in sections.items()})
 
 
-def test_elastic_run_conserves_energy_at_default_dt():
+def test_elastic_run_conserves_energy_second_order():
+    """A 60 s elastic run (β = 0, ~25 impacts and rocking): the ledger closes to O(Δt²). At
+    dt_safety 0.005 (measured 4.0e-5) below 1e-4; at the default 0.01 (measured 2.1e-4) below
+    the 1e-3 the default is chosen by (docs/performance.md); the ratio is that of a
+    second-order error (4 for halving Δt; first order would give 2)."""
+    fine = run(contact={"damping": 0.0}, solver={"t_max": 60.0, "dt_safety": 0.005})
     ds = run(contact={"damping": 0.0}, solver={"t_max": 60.0})
-    assert ds.attrs["status"] == "t_max"          # β = 0 never comes to rest
-    assert ds.attrs["energy_residual"] <= 1e-4
+    assert ds.attrs["status"] == fine.attrs["status"] == "t_max"   # β = 0 never comes to rest
+    assert fine.attrs["energy_residual"] <= 1e-4
+    assert ds.attrs["energy_residual"] <= 1e-3
+    assert 3 < ds.attrs["energy_residual"] / fine.attrs["energy_residual"] < 7
     assert_no_nan(ds)
 
 

@@ -92,7 +92,7 @@ properties:
         oneOf:
           - {const: auto}
           - {type: number, exclusiveMinimum: 0}
-      dt_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.005, description: "auto dt = dt_safety x contact period"}
+      dt_safety: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.01, description: "auto dt = dt_safety x contact period (0.01 = 100 steps per period: the largest value meeting the accuracy rule of docs/performance.md)"}
       paper_dt: {type: number, exclusiveMinimum: 0, default: 1.0e-4, description: "Δt of the paper's algorithm (s)"}
       t_max: {type: number, exclusiveMinimum: 0, default: 60.0}
       output_every: {type: number, exclusiveMinimum: 0, default: 1.0e-3}
