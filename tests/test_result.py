@@ -44,7 +44,10 @@ def test_direct_writer_matches_xarray_writer(name, tmp_path):
         assert a.data_model == b.data_model
         assert sorted(a.ncattrs()) == sorted(b.ncattrs())
         for k in b.ncattrs():
-            assert _attr_equal(a.getncattr(k), b.getncattr(k)), k
+            x, y = a.getncattr(k), b.getncattr(k)
+            if k == "history":    # "<UTC time stamp> bumpsim …": written a second apart
+                x, y = x.split("Z ", 1)[1], y.split("Z ", 1)[1]
+            assert _attr_equal(x, y), k
         assert ({k: (len(d), d.isunlimited()) for k, d in a.dimensions.items()}
                 == {k: (len(d), d.isunlimited()) for k, d in b.dimensions.items()})
         assert sorted(a.variables) == sorted(b.variables)
@@ -60,7 +63,9 @@ def test_direct_writer_matches_xarray_writer(name, tmp_path):
             assert np.array_equal(va[...], vb[...], equal_nan=True), k
     if name == "no_collision":
         assert open_result(direct).sizes["collision"] == 0
-    assert open_result(direct).identical(open_result(via))
+    da, db = open_result(direct), open_result(via)
+    da.attrs.pop("history"), db.attrs.pop("history")
+    assert da.identical(db)
     assert xr.open_dataset(direct).attrs["xarray_version"] == xr.__version__
 
 
