@@ -11,11 +11,15 @@ import os
 import platform
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .scene import Scene
 from .trajectory import Trajectory
+
+if TYPE_CHECKING:       # xarray is imported only where a Dataset is made or read (start-up)
+    import xarray as xr
 
 #: units of the CF time coordinate ``time`` (SPEC §8.2): CF-1.8 §4.4 needs a reference time;
 #: a run has no date, so the epoch is nominal and time 0 is the start of the run
