@@ -154,14 +154,17 @@ def markdown(res, meta, load_end, repeats) -> str:
 
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--before", type=Path, help="a tree of an older commit to compare with")
+    p.add_argument("--before", type=Path, action="append", default=[],
+                   help="a tree of an older commit to compare with, as NAME=PATH or PATH "
+                        "(repeatable)")
     p.add_argument("--repeats", type=int, default=15)
     p.add_argument("--name", default="after", help="label of this tree (default: after)")
     a = p.parse_args(argv)
     meta = machine()
     trees = {}
-    if a.before:
-        trees["before"] = a.before.resolve()
+    for item in a.before:
+        name, _, path = str(item).rpartition("=")
+        trees[name or "before"] = Path(path).resolve()
     trees[a.name] = ROOT
     res = measure(trees, a.repeats)
     load_end = os.getloadavg()[0]

@@ -395,7 +395,7 @@ def summary(exp) -> str:
 
 #: experiments whose single runs are made by a rule simulate_<experiment> (run files)
 SINGLE_RUN_EXPERIMENTS = ["validation", "damping", "energy_loss", "energy_budget", "clumps",
-                          "mixed", "incline"]
+                          "mixed", "incline", "friction"]
 
 #: experiments with a summary file (all but the single-run energy budget)
 SUMMARIZED = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions",
