@@ -139,7 +139,7 @@ def result_fields(scene: Scene, traj: Trajectory) -> tuple[dict, dict, dict]:
         e_t = e_t + s["E_mu"] + s["E_shear"]
     data["E_t"] = _var("time", e_t, "E_t")
     if "E_mu" in s:
-        data["E_t"].attrs["long_name"] = "total energy E_k + E_s + U + E_beta + E_mu + E_shear"
+        data["E_t"][2]["long_name"] = "total energy E_k + E_s + U + E_beta + E_mu + E_shear"
     x_start = float(traj.extra_attrs.get("x_start", scene.x0))   # a settled start may move
     data["S"] = _var("time", s["x"] - x_start, "S")
     for name, values in traj.collisions.items():

@@ -24,6 +24,7 @@ SCENES = {
     "paper": {"solver": {"method": "paper", "t_max": 1.0}},
     "clump": str(ROOT / "config" / "scenes" / "clumps" / "C1B2_restricted.yaml"),
     "no_collision": {"start": {"vx": -0.5}, "solver": {"t_max": 0.01}},
+    "friction": {"contact": {"friction": 0.3}, "solver": {"t_max": 0.5}},
 }
 
 
