@@ -75,7 +75,8 @@ def run_snakemake(work: Path, cache: Path, extra=(), cores=2) -> dict:
     wall = time.perf_counter() - t0
     ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     if p.returncode != 0:
-        raise RuntimeError(f"snakemake failed ({p.returncode}):\n{p.stderr[-3000:]}")
+        raise RuntimeError(f"snakemake failed ({p.returncode}):\n{p.stderr[-3000:]}"
+                           f"\n{p.stdout[-3000:]}")
     b = benchmarks(work)
     return {"wall_s": wall, "load_before": load0, "load_after": os.getloadavg()[0],
             "cpu_total_s": (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime),
@@ -132,19 +133,18 @@ def main(argv=None):
     work.mkdir()
     cache.mkdir()
     runs = []
+    res = {"machine": meta, "runs": runs, "config": "config/config.yaml", "cores": 2}
+    kinds = ["cold"] + (["warm"] if a.warm == 1 else [f"warm {i + 1}" for i in range(a.warm)])
     try:
-        runs.append({"kind": "cold", **run_snakemake(work, cache)})
-        print(f"cold: {runs[-1]['wall_s']:.1f} s", flush=True)
-        for i in range(a.warm):
-            runs.append({"kind": "warm" if a.warm == 1 else f"warm {i + 1}",
-                         **run_snakemake(work, cache, ["--forceall"])})
-            print(f"{runs[-1]['kind']}: {runs[-1]['wall_s']:.1f} s", flush=True)
+        for kind in kinds:        # the results so far are written after every run
+            extra = [] if kind == "cold" else ["--forceall"]
+            runs.append({"kind": kind, **run_snakemake(work, cache, extra)})
+            print(f"{kind}: {runs[-1]['wall_s']:.1f} s", flush=True)
+            write_json(res, "reproduction.json")
+            write_text(markdown(res, meta), "reproduction.md")
     finally:
         if not a.keep:
             shutil.rmtree(tmp, ignore_errors=True)
-    res = {"machine": meta, "runs": runs, "config": "config/config.yaml", "cores": 2}
-    write_json(res, "reproduction.json")
-    write_text(markdown(res, meta), "reproduction.md")
     print(markdown(res, meta))
 
 
