@@ -72,7 +72,7 @@ def legacy_args(args):
     points ``(n, 2)`` their heights (column y; level line)."""
     assert args[13] == 0.0
     crests = (np.ascontiguousarray(args[7][:, 1]), np.ascontiguousarray(args[8][:, 1]))
-    return args[:7] + crests + args[9:13] + (-args[14],) + args[16:]
+    return args[:7] + crests + args[9:13] + (-args[14],) + args[16:-2]   # no trap arrays
 
 
 class _Legacy:

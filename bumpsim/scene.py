@@ -428,6 +428,32 @@ def _check_spin(scene: Scene) -> Scene:
     return scene
 
 
+def _check_end(scene: Scene) -> Scene:
+    """``solver.end: trapped`` only where its argument holds (docs/performance.md §4b,
+    :mod:`bumpsim.solvers.equilibrium`): the frictionless disc kernel on a level row."""
+    end = scene.config["solver"].get("end", "rest")
+    if end == "rest":
+        return scene
+    why = None
+    method = scene.config["solver"]["method"]
+    if method != "dem":
+        why = f"solver.method = {method!r} (a rigid solver: no rocking to skip)"
+    elif scene.friction > 0:
+        why = (f"contact.friction = {scene.friction!r} (the shear springs can return energy "
+               "they did not store, and the body spins)")
+    elif scene.body_clump is not None or scene.base_clump is not None:
+        why = "a clump body or clump base discs (no crest barriers for clumps)"
+    elif scene.start_trough > 0:
+        why = f"start.trough = {scene.start_trough} (the rotating-body kernel)"
+    elif scene.slope != 0:
+        why = f"surface.slope = {scene.slope!r} (measured on the level line only)"
+    if why is not None:
+        raise SceneError(f"solver.end = {end!r} needs the frictionless disc kernel on a level "
+                         f"row (solver.method: dem, no friction, clumps, trough start or "
+                         f"slope); here {why}")
+    return scene
+
+
 def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> Scene:
     body, surf, start = config["body"], config["surface"], config["start"]
     _check_friction(config)
@@ -454,12 +480,12 @@ def _resolve(config: dict, base_dir: Path | None, given_disc: bool = False) -> S
     if "settle" in start and trough is None:
         raise SceneError("start.settle is only used with start.trough")
     if trough is not None or body_kind is not None or base_kind not in (None, "A"):
-        return _check_spin(_resolve_clump_scene(config, base_x, radii, body_kind, base_kind,
-                                                given_disc))
+        return _check_end(_check_spin(_resolve_clump_scene(config, base_x, radii, body_kind,
+                                                           base_kind, given_disc)))
     start_index, on_env = _start_disc(start, base_x, radii, r)
-    return _check_spin(_make_scene(config, base_x, radii, start_index,
-                                   float(base_x[start_index]), r + float(radii[start_index]),
-                                   on_env))
+    return _check_end(_check_spin(_make_scene(config, base_x, radii, start_index,
+                                              float(base_x[start_index]),
+                                              r + float(radii[start_index]), on_env)))
 
 
 def _resolve_clump_scene(config: dict, base_x, radii, body_kind, base_kind,

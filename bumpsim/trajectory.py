@@ -15,6 +15,10 @@ OFF_SUBSTRATE = 2
 T_MAX = 3
 UNSTABLE = 4
 STATUS_NAMES = {REST: "rest", OFF_SUBSTRATE: "off_substrate", T_MAX: "t_max", UNSTABLE: "unstable"}
+#: kernel-internal (``solver.end: trapped``, disc kernel): the body cannot leave its trough any
+#: more; :func:`bumpsim.solvers.driver.simulate_disc` turns it into ``rest`` at the trough's
+#: static equilibrium (docs/performance.md §4b), never a status of a Trajectory
+TRAPPED = 5
 
 #: names of the per-sample arrays (dimension ``time``), SPEC §8.2 plus the contact force
 SAMPLE_FIELDS = (

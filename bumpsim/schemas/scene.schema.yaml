@@ -99,4 +99,5 @@ properties:
       restitution: {enum: [kawaguchi, matched], default: kawaguchi}
       rest_speed: {type: number, exclusiveMinimum: 0, default: 1.0e-4}
       rest_time: {type: number, exclusiveMinimum: 0, default: 0.02}
+      end: {enum: [rest, trapped], description: "rest (default): integrate until the rest test holds; trapped: end as soon as the body can never leave its trough, at that trough's static equilibrium (frictionless disc on a level row only; docs/performance.md §4b); no schema default"}
   gravity: {type: number, minimum: 0, default: 9.81}

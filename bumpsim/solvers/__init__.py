@@ -13,6 +13,8 @@ module                 owns
 ``dem_disc``           the frictionless disc DEM kernel (the fast path)
 ``dem_body``           the rotating-body DEM kernel (clumps; friction, spin, slopes go here)
 ``driver``             the one Python driver of both DEM kernels (scene → arrays → Trajectory)
+``equilibrium``        ``solver.end: trapped``: the trap test's barriers and the trough's static
+                       equilibrium (numpy, once per run)
 ``event``              the exact event-driven rigid solver (the reference): profile arrays in,
                        the compiled event loop, ``Trajectory`` out
 ``event_kernel``       the compiled event loop (flights, slides, impacts, rest, samples)

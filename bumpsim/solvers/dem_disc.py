@@ -54,7 +54,7 @@ import numba
 import numpy as np
 
 from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
-from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
+from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, TRAPPED, UNSTABLE
 from .common import (ENERGY_GROWTH_TOL, N_COLL, N_IMPACT, N_SAMPLE, below_crests, capacity,
                      close_collision, closing_kick, contact_buffers, gravity_terms, grow,
                      growth_limit, grown, move_pointer, open_collision, peak_strain, potential, record_impact, rest_clock,
@@ -106,7 +106,7 @@ def _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode, 
 def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, crest_right,
              law, stiff_mode, dashpot_mode, mass, gx, gy, y_floor,
              x0, y0, vx0, vy0, start_index, dt, t_max, output_every,
-             rest_speed, rest_time, max_impacts):
+             rest_speed, rest_time, max_impacts, trap_left, trap_right):
     """Integrate one frictionless disc over fixed base discs until rest, ``t_max`` or failure.
 
     Parameters (SI units): ``base_x`` centres (y = 0); ``reach`` = r + r_j; ``stiffness`` K_j or
@@ -123,6 +123,15 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     :func:`~bumpsim.solvers.profile.profile_floor`). A sample is taken every ``output_every`` s
     (``<= dt``: every step) and at the end; ``rest_speed = 0`` disables the rest test (the run
     goes to ``t_max``).
+
+    ``trap_left``/``trap_right`` ``(n,)``: per interval, the energy barriers (J, minus the
+    margins of :func:`bumpsim.solvers.equilibrium.trap_barriers`) of the crests either side; the
+    run ends with the internal status ``TRAPPED`` at the first step with no collision pending
+    where ``e_0 + e_limit − E_β`` (the most mechanical energy the body can ever have again: the
+    ledger may not grow beyond the guard, dissipation only accumulates) is below both, i.e.
+    the body can never leave its trough (``solver.end: trapped``, docs/performance.md §4b).
+    ``-inf`` everywhere (``solver.end: rest``) never ends a run: the trajectory is bitwise that
+    of the kernel without the test.
 
     Returns
     -------
@@ -192,6 +201,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     e_beta = 0.0
     e_0 = 0.5 * mass * (vx * vx + vy * vy) + e_s     # the ledger at the start (U = 0)
     e_limit = growth_limit(e_0, w_y, y0, y_floor)
+    e_trap = e_0 + e_limit      # E_m can never exceed e_trap − E_β again (trap test)
     slope_tol = ENERGY_GROWTH_TOL * abs(w_x)   # the guard grows along a slope (0 when level)
     t = 0.0
     steps = 0
@@ -393,6 +403,9 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
                 slow_since, at_rest = rest_clock(trapped, t, slow_since, rest_time)
                 if at_rest:
                     status = REST
+                elif (pend < 0 and e_trap - e_beta < trap_left[i]
+                      and e_trap - e_beta < trap_right[i]):
+                    status = TRAPPED
             if status != RUNNING:
                 out_thr = -math.inf       # always keep the final state
 

@@ -16,8 +16,8 @@ import numpy as np
 from ..contact import (DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES, hertz_coefficient,
                        shear_coefficient, shear_ratio)
 from ..errors import SceneError
-from ..trajectory import (DEM_COLLISION_FIELDS, IMPACT_FIELDS, SAMPLE_FIELDS, STATUS_NAMES,
-                          UNSTABLE, Trajectory)
+from ..trajectory import (DEM_COLLISION_FIELDS, IMPACT_FIELDS, REST, SAMPLE_FIELDS,
+                          STATUS_NAMES, TRAPPED, UNSTABLE, Trajectory)
 from . import setup
 from .dem_body import run_clump
 from .dem_disc import run_disc
@@ -90,10 +90,15 @@ def disc_arrays(scene) -> dict:
 
 
 def disc_kernel_args(scene, a, dt, x0, y0, vx0, vy0, *, t_max=None, output_every=None,
-                     rest_speed=None, max_impacts=MAX_IMPACTS) -> tuple:
+                     rest_speed=None, max_impacts=MAX_IMPACTS, trap=None) -> tuple:
     """Positional arguments of :func:`~bumpsim.solvers.dem_disc.run_disc` (benchmarks call the
-    kernel with them directly)."""
+    kernel with them directly); ``trap``: the ``(trap_left, trap_right)`` barriers of
+    ``solver.end: trapped`` (:func:`~bumpsim.solvers.equilibrium.trap_barriers`), default
+    none (the run ends at rest)."""
     s = scene.solver
+    if trap is None:
+        off = np.full(len(scene.base_x), -np.inf)
+        trap = (off, off)
     gx, gy = setup.gravity_vector(scene)
     return (a["base_x"], a["reach"], a["stiffness"], a["damp"], a["max_overlap"], a["lo"],
             a["hi"], a["crest_left"], a["crest_right"], *_modes(scene), scene.body_mass,
@@ -102,18 +107,102 @@ def disc_kernel_args(scene, a, dt, x0, y0, vx0, vy0, *, t_max=None, output_every
             float(s["t_max"] if t_max is None else t_max),
             float(s["output_every"] if output_every is None else output_every),
             float(s["rest_speed"] if rest_speed is None else rest_speed),
-            float(s["rest_time"]), int(max_impacts))
+            float(s["rest_time"]), int(max_impacts), trap[0], trap[1])
 
 
 def simulate_disc(scene, x0=None, y0=None, vx0=None, vy0=None) -> Trajectory:
-    """Run the frictionless-disc kernel on ``scene`` (initial state overridable)."""
+    """Run the frictionless-disc kernel on ``scene`` (initial state overridable); with
+    ``solver.end: trapped`` the run ends as soon as its rest trough is decided, at that
+    trough's static equilibrium (:func:`_end_trapped`)."""
     x0, y0, vx0, vy0 = _start_state(scene, x0, y0, vx0, vy0)
     dt = setup.time_step(scene)
-    args = disc_kernel_args(scene, disc_arrays(scene), dt, x0, y0, vx0, vy0)
+    a = disc_arrays(scene)
+    if scene.solver.get("end", "rest") == "trapped":
+        return _end_trapped(scene, a, dt, x0, y0, vx0, vy0)
+    args = disc_kernel_args(scene, a, dt, x0, y0, vx0, vy0)
     t0 = time.perf_counter()
     out = run_disc(*args)
     wall = time.perf_counter() - t0
     return _trajectory(scene, out, wall, dt, setup.stable_time_step(scene), MAX_IMPACTS)
+
+
+def _end_trapped(scene, a, dt, x0, y0, vx0, vy0) -> Trajectory:
+    """``solver.end: trapped`` (docs/performance.md §4b, :mod:`.equilibrium`): the kernel stops
+    once the body can never leave its trough; if the reachable part of that trough holds exactly
+    one minimum of ``V = U + E_s``, the run ends ``rest`` at it (Newton), its last sample
+    replaced by the equilibrium (``v = 0``, at the time the trough was decided) and the energy
+    still above it, ``E_m(t_trapped) − V_eq``, booked as dissipated (the ledger keeps the
+    integration error it had at ``t_trapped``). Otherwise that trough's trap test is switched
+    off and the run integrated again from the start (the same steps, bitwise, up to there) to
+    its ordinary end. A base disc of the trough the body has not touched yet but could still
+    reach (:func:`~.equilibrium.touch_energy`) would give a primary collision after
+    ``t_trapped``: the run is then integrated again with that trough's barrier lowered below it
+    (``trap_waits`` counts these)."""
+    from . import equilibrium as eq
+    from .common import growth_limit
+
+    a = dict(a, y_floor=eq.guard_floor(scene, a))
+    off = np.zeros(len(scene.base_x), dtype=bool)
+    cap = np.full(len(scene.base_x), np.inf)     # lowered barriers: discs not touched yet
+    jump = eq.step_margin(scene, a, dt, y0, vx0, vy0)
+    # discs touched at the start (the start disc, and any overlapping it)
+    start_touched = set(np.flatnonzero(np.hypot(x0 - scene.base_x, y0) < a["reach"]).tolist())
+    start_touched.add(_start_interval(scene.base_x, x0))
+    wall = 0.0
+    masked = 0
+    waits = 0
+    while True:
+        trap = eq.trap_barriers(scene, a, dt, x0, y0, vx0, vy0, off)
+        trap = (np.minimum(trap[0], cap), np.minimum(trap[1], cap))
+        args = disc_kernel_args(scene, a, dt, x0, y0, vx0, vy0, trap=trap)
+        t0 = time.perf_counter()
+        out = run_disc(*args)
+        wall += time.perf_counter() - t0
+        samples, n_s, colls, n_c, impacts, n_i, status, steps = out
+        extra = {"end": "trapped", "rest_by": "", "t_trapped": np.nan, "E_m_trapped": np.nan,
+                 "E_beta_trapped": np.nan, "E_rocking": np.nan, "x_trapped": np.nan,
+                 "y_trapped": np.nan, "trough_minima": 0,
+                 "troughs_integrated": masked, "trap_waits": waits}
+        if int(status) != TRAPPED:
+            if int(status) == REST:
+                extra["rest_by"] = "rest_test"
+            break
+        last = samples[n_s - 1]
+        t, x, y, e_k, e_s, u, e_beta = (float(last[k]) for k in (0, 1, 2, 7, 8, 9, 10))
+        e_0 = float(samples[0, 7] + samples[0, 8])
+        e_bound = e_0 + float(growth_limit.py_func(e_0, scene.body_mass * scene.gravity, y0,
+                                                   a["y_floor"])) - e_beta
+        i = int(np.clip(np.searchsorted(scene.base_x, x, side="right") - 1, 0,
+                        len(scene.base_x) - 1))
+        # a disc of this trough not touched yet that the body can still reach would be a
+        # primary collision after t_trapped: wait (integrate again) until it is out of reach
+        touched = start_touched | set((colls[:n_c, 2].astype(np.int64) - 1).tolist())
+        _, _, js = eq.trough_discs(a, i)
+        reach_e = [eq.touch_energy(scene, a, i, int(j), y0, e_bound + jump) - jump
+                   for j in js if int(j) not in touched]
+        reach_e = [e for e in reach_e if e_bound >= e]
+        if reach_e:
+            cap[eq.trough_intervals(a, i)] = min(reach_e)
+            waits += 1
+            continue
+        minima, undecided = eq.trough_minima(scene, a, i, e_bound, x, y, y0)
+        extra["trough_minima"] = len(minima)
+        if len(minima) != 1 or undecided:
+            off |= eq.trough_intervals(a, i)
+            masked += 1
+            continue
+        mx, my, v_eq, es_eq = minima[0]
+        e_m = e_k + e_s + u
+        # the equilibrium replaces the last sample: no motion, the springs carry the weight
+        w_y = scene.body_mass * scene.gravity
+        samples = samples.copy()
+        samples[n_s - 1] = (t, mx, my, 0.0, 0.0, 0.0, 0.0, 0.0, es_eq, v_eq - es_eq,
+                            e_beta + (e_m - v_eq), 0.0, w_y)
+        out = (samples, n_s, colls, n_c, impacts, n_i, REST, steps)
+        extra.update(rest_by="equilibrium", t_trapped=t, E_m_trapped=e_m,
+                     E_beta_trapped=e_beta, E_rocking=e_m - v_eq, x_trapped=x, y_trapped=y)
+        break
+    return _trajectory(scene, out, wall, dt, setup.stable_time_step(scene), MAX_IMPACTS, extra)
 
 
 # ------------------------------------------------------------------------------ body kernel
