@@ -138,8 +138,12 @@ def compare(name, sets):
     else:
         rec["barrier_margin_J"] = np.nan
         rec["E_rocking_J"] = np.nan
-    m_full, _ = run_metrics(to_dataset(full_sc, full), 15, full_sc.config)
-    m_trap, _ = run_metrics(to_dataset(trap_sc, trap), 15, trap_sc.config)
+    m_full, g_full = run_metrics(to_dataset(full_sc, full), 15, full_sc.config)
+    m_trap, g_trap = run_metrics(to_dataset(trap_sc, trap), 15, trap_sc.config)
+    rec["ragged_differ"] = sorted(
+        k for k in g_full if k != "__params__" and not np.array_equal(
+            np.asarray(g_full[k], dtype=float), np.asarray(g_trap[k], dtype=float),
+            equal_nan=True))
     diff = {}
     for k, v in m_full.items():
         w = m_trap[k]
@@ -239,6 +243,14 @@ def main(argv=None):
               "largest |difference|\n")
     md.append(md_table(["metric", "runs", "max abs difference"],
                        [[k, v[0], f"{v[1]:.3g}"] for k, v in sorted(metric_counts.items())]))
+    ragged = {}
+    for r in recs:
+        for k in r["ragged_differ"]:
+            ragged[k] = ragged.get(k, 0) + 1
+    md.append("\nPer-run lists of the summary (`run_metrics`' ragged part: collision lists, "
+              "first impacts, pitches, base radii and gaps) that differ: "
+              + (", ".join(f"{k} ({n} runs)" for k, n in sorted(ragged.items())) or "none")
+              + ".\n")
     write_text("\n".join(md), "trapped" + ("_quick" if a.quick else "") + ".md")
     print("\n".join(md))
 
