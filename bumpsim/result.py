@@ -7,11 +7,12 @@ versions.
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import platform
 import tempfile
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -81,7 +82,13 @@ VARIABLES = {
 
 def versions() -> dict:
     """Software versions recorded in every result (xarray's and netCDF4's read from the
-    installed distributions, so that writing a result does not import xarray)."""
+    installed distributions, so that writing a result does not import xarray). Read once per
+    process (``importlib.metadata`` parses the distributions' metadata: ~1.5 ms a call)."""
+    return dict(_versions())
+
+
+@functools.cache
+def _versions() -> dict:
     from importlib.metadata import version
 
     import numba
@@ -120,10 +127,16 @@ def _var(dim, values, name, dtype=np.float64):
     return ((dim,), np.asarray(values, dtype=dtype), {"units": units, "long_name": long_name})
 
 
-def result_fields(scene: Scene, traj: Trajectory) -> tuple[dict, dict, dict]:
+def result_fields(scene: Scene, traj: Trajectory, provenance: bool = True
+                  ) -> tuple[dict, dict, dict]:
     """The content of one run's result (SPEC §8.2) as plain numpy: ``(data_vars, coords,
     attrs)``, variables as ``name -> (dims, array, attrs)``. :func:`to_dataset` and
-    :func:`write_result` both build on it, so the Dataset and the file hold the same thing."""
+    :func:`write_result` both build on it, so the Dataset and the file hold the same thing.
+
+    ``provenance=False`` leaves out the attributes that only say where a result came from
+    (``history``, the resolved scene as YAML in ``scene``, the software versions): what a
+    batch needs to compute a run's metrics (:class:`RunFields`) without the ~6 ms YAML dump of
+    the scene per run. Every other variable and attribute is the same."""
     from .solvers.setup import gravity_vector
 
     s = traj.samples
@@ -188,7 +201,7 @@ def result_fields(scene: Scene, traj: Trajectory) -> tuple[dict, dict, dict]:
         "Conventions": "CF-1.8",
         "title": "bumpsim run",
         "history": history_line(f"{scene.solver['method']} run of the scene in attribute "
-                                "'scene'"),
+                                "'scene'") if provenance else None,
         "source": f"bumpsim {scene.solver['method']} solver",
         "references": "Wang et al., Granular Matter 21(2), 2019, doi:10.1007/s10035-019-0879-5",
         "method": scene.solver["method"],
@@ -209,10 +222,13 @@ def result_fields(scene: Scene, traj: Trajectory) -> tuple[dict, dict, dict]:
         "slope": scene.slope,
         "gravity_x": gx,
         "gravity_y": gy,
-        "scene": scene.to_yaml(),
+        "scene": scene.to_yaml() if provenance else None,
         "notes": "; ".join(scene.notes),
     }
-    attrs.update(versions())
+    if provenance:
+        attrs.update(versions())
+    else:
+        del attrs["history"], attrs["scene"]
     attrs.update(traj.extra_attrs)
     attrs.update(regime_attrs(scene, traj, x_start))
     return data, coords, attrs
@@ -227,6 +243,38 @@ def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
                     coords={k: xr.Variable(*v) for k, v in coords.items()})
     ds.attrs.update(attrs)
     return ds
+
+
+class Var(NamedTuple):
+    """One variable of :func:`result_fields`: ``(dims, values, attrs)`` (``.values`` as on an
+    xarray variable)."""
+
+    dims: tuple
+    values: np.ndarray
+    attrs: dict
+
+
+class RunFields:
+    """One run's :func:`result_fields` read the way its Dataset is read by the metrics
+    (:func:`bumpsim.experiments.metrics.run_metrics`): ``f[name].values``, ``f.attrs``,
+    ``f.sizes``, ``name in f``, ``f.variables``. No xarray: a batch computes its runs'
+    metrics from this (the ~3 ms of building a Dataset per run saved), ``bumpsim summarize``
+    from the files, with the one implementation."""
+
+    def __init__(self, fields: tuple[dict, dict, dict]):
+        data, coords, attrs = fields
+        self.variables = {k: Var(*v) for k, v in {**data, **coords}.items()}
+        self.attrs = attrs
+        self.sizes = {}
+        for v in self.variables.values():
+            for d, n in zip(v.dims, v.values.shape):
+                self.sizes.setdefault(d, n)
+
+    def __getitem__(self, name: str) -> Var:
+        return self.variables[name]
+
+    def __contains__(self, name: str) -> bool:
+        return name in self.variables
 
 
 def regime_attrs(scene: Scene, traj: Trajectory, x_start: float) -> dict:

@@ -22,7 +22,7 @@ import yaml
 from . import surfaces
 from .errors import SceneError
 
-__all__ = ["Scene", "SceneError", "load_scene", "parse_override", "set_key", "yaml_load"]
+__all__ = ["Scene", "SceneError", "SceneSweep", "load_scene", "parse_override", "set_key", "yaml_load"]
 
 
 # ---------------------------------------------------------------------------- YAML loading
@@ -52,21 +52,31 @@ def _schema() -> dict:
     return yaml_load(text)
 
 
-def _with_defaults(validator_class):
-    """jsonschema validator that fills ``default`` values of missing properties (a copy each)."""
-    validate_props = validator_class.VALIDATORS["properties"]
+def _fill_defaults(instance, schema: dict) -> None:
+    """Fill the ``default`` of every missing property in place (a copy each), section by
+    section in schema order: the keys a scene gets, and their order in its YAML, are what the
+    schema lists. Runs before the validation (:func:`_validate`), which then sees the filled
+    scene."""
+    props = schema.get("properties")
+    if not isinstance(instance, dict) or props is None:
+        return
+    for name, sub in props.items():
+        if "default" in sub and name not in instance:
+            instance[name] = copy.deepcopy(sub["default"])
+    for name, sub in props.items():
+        if name in instance:
+            _fill_defaults(instance[name], sub)
 
-    def set_defaults(validator, properties, instance, schema):
-        if isinstance(instance, dict):
-            for name, sub in properties.items():
-                if "default" in sub and name not in instance:
-                    instance[name] = copy.deepcopy(sub["default"])
-        yield from validate_props(validator, properties, instance, schema)
 
-    return jsonschema.validators.extend(validator_class, {"properties": set_defaults})
-
-
-_Validator = _with_defaults(jsonschema.Draft202012Validator)
+def _validate(config: dict) -> None:
+    """Fill the defaults of ``config`` (:func:`_fill_defaults`) and check it against the scene
+    schema; the first error (by key path) as a :class:`SceneError`."""
+    schema = _schema()
+    _fill_defaults(config, schema)
+    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config),
+                    key=lambda e: (list(e.absolute_path), e.validator))
+    if errors:
+        raise SceneError(_error_message(errors[0]))
 
 
 def _error_message(err: jsonschema.ValidationError) -> str:
@@ -263,6 +273,16 @@ def load_scene(source=None, overrides=(), base_dir: str | Path | None = None) ->
     ------
     SceneError naming the key, the offending value and what is allowed.
     """
+    config, base_dir = _read_source(source, base_dir)
+    for item in overrides:
+        key, value = parse_override(item) if isinstance(item, str) else item
+        set_key(config, key, value)
+    return _load(config, base_dir)
+
+
+def _read_source(source, base_dir) -> tuple[dict, Path | None]:
+    """The scene's mapping as given (a copy; no defaults yet) and the folder relative
+    ``surface.file`` paths refer to."""
     if source is None:
         config: dict = {}
     elif isinstance(source, dict):
@@ -281,17 +301,72 @@ def load_scene(source=None, overrides=(), base_dir: str | Path | None = None) ->
             base_dir = path.parent
     if not isinstance(config, dict):
         raise SceneError(f"a scene must be a mapping of sections, got {type(config).__name__}")
-    for item in overrides:
-        key, value = parse_override(item) if isinstance(item, str) else item
-        set_key(config, key, value)
-    given_disc = isinstance(config.get("start"), dict) and "disc" in config["start"]
+    return config, Path(base_dir) if base_dir is not None else None
 
-    errors = sorted(_Validator(_schema()).iter_errors(config),
-                    key=lambda e: (list(e.absolute_path), e.validator))
-    if errors:
-        raise SceneError(_error_message(errors[0]))
+
+def _load(config: dict, base_dir: Path | None, validated: bool = False) -> Scene:
+    """Validate (unless ``validated``: then only fill the defaults) and resolve the scene
+    mapping with its overrides applied."""
+    given_disc = isinstance(config.get("start"), dict) and "disc" in config["start"]
+    if validated:
+        _fill_defaults(config, _schema())
+    else:
+        _validate(config)
     _check_finite(config)
-    return _resolve(config, Path(base_dir) if base_dir is not None else None, given_disc)
+    return _resolve(config, base_dir, given_disc)
+
+
+class SceneSweep:
+    """:func:`load_scene` for the cases of a sweep: ``SceneSweep(source, overrides).load(case)``
+    is ``load_scene(source, [*overrides, *case])`` (the same Scene, the same errors), with the
+    source read and the overrides parsed once, and the full schema validated once per set of
+    swept keys; later cases check only their swept values, each against its own sub-schema.
+
+    Why that is the same check: no constraint of the scene schema links two keys (each
+    property has its own type, range or enum and is checked on its own; the cross-key rules are
+    in :func:`_resolve`, which runs for every case). A case is valid when every key it does
+    not sweep is valid -- the same in every case with the same swept keys, so checked by the
+    first one's full validation -- and every swept value is valid at its key. A case with a
+    non-scalar value, swept keys that nest (``surface`` and ``surface.kind``), or a value its
+    sub-schema rejects is validated in full (which raises the error :func:`load_scene`
+    raises)."""
+
+    def __init__(self, source=None, overrides=(), base_dir: str | Path | None = None):
+        self._config, self._base_dir = _read_source(source, base_dir)
+        for item in overrides:
+            key, value = parse_override(item) if isinstance(item, str) else item
+            set_key(self._config, key, value)
+        #: swept keys of the cases whose full validation passed
+        self._checked: set[tuple] = set()
+        #: dotted key -> validator of its sub-schema (None: not a key of the schema)
+        self._leaf: dict = {}
+
+    def _leaf_valid(self, key: str, value) -> bool:
+        if key not in self._leaf:
+            sub = _schema()
+            for part in key.split("."):
+                sub = sub.get("properties", {}).get(part)
+                if sub is None:
+                    break
+            self._leaf[key] = None if sub is None else jsonschema.Draft202012Validator(sub)
+        v = self._leaf[key]
+        return v is not None and v.is_valid(value)
+
+    def load(self, case=()) -> Scene:
+        """The scene of one case: ``[(key, value), ...]`` or ``"key=value"`` strings."""
+        pairs = [parse_override(item) if isinstance(item, str) else item for item in case]
+        config = copy.deepcopy(self._config)
+        for key, value in pairs:
+            set_key(config, key, value)
+        keys = tuple(k for k, _ in pairs)
+        simple = (all(v is None or isinstance(v, (bool, int, float, str)) for _, v in pairs)
+                  and not any(a != b and b.startswith(a + ".") for a in keys for b in keys))
+        validated = (simple and keys in self._checked
+                     and all(self._leaf_valid(k, v) for k, v in pairs))
+        scene = _load(config, self._base_dir, validated)
+        if simple:
+            self._checked.add(keys)
+        return scene
 
 
 _CLUMP_KEYS = ("clump", "sub_discs", "phase", "sub_radius")

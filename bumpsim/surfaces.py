@@ -98,8 +98,10 @@ def profile_pieces(base_x: np.ndarray, base_r: np.ndarray) -> list[tuple[int, fl
     """
     hull: list[int] = []
 
-    xs = np.asarray(base_x, dtype=np.float64)
-    rs = np.asarray(base_r, dtype=np.float64)
+    # Python floats: the same IEEE double arithmetic as numpy scalars (bitwise the same
+    # pieces), ~5x faster in this loop
+    xs = np.asarray(base_x, dtype=np.float64).tolist()
+    rs = np.asarray(base_r, dtype=np.float64).tolist()
 
     def cross(a, b):  # x where line a meets line b (x_b > x_a), in a cancellation-free form
         return 0.5 * (xs[a] + xs[b]) + 0.5 * (rs[a] - rs[b]) * (rs[a] + rs[b]) / (xs[b] - xs[a])
@@ -112,8 +114,8 @@ def profile_pieces(base_x: np.ndarray, base_r: np.ndarray) -> list[tuple[int, fl
     for k, j in enumerate(hull):
         a = -np.inf if k == 0 else cross(hull[k - 1], j)
         b = np.inf if k == len(hull) - 1 else cross(j, hull[k + 1])
-        a = max(a, base_x[j] - base_r[j])
-        b = min(b, base_x[j] + base_r[j])
+        a = max(a, xs[j] - rs[j])
+        b = min(b, xs[j] + rs[j])
         if b > a:
             pieces.append((j, float(a), float(b)))
     return pieces
@@ -128,14 +130,16 @@ def statistics(base_x: np.ndarray, base_r: np.ndarray) -> tuple[float, float]:
     ``ȳ = π r̄ / (4 (1 + η/2))``.
     """
     lo, hi = float(base_x[0]), float(base_x[-1])
+    xs = np.asarray(base_x, dtype=np.float64).tolist()
+    rs = np.asarray(base_r, dtype=np.float64).tolist()
     s1 = 0.0
     s2 = 0.0
     for j, a, b in profile_pieces(base_x, base_r):
         a, b = max(a, lo), min(b, hi)
         if b <= a:
             continue
-        r = float(base_r[j])
-        ua, ub = a - base_x[j], b - base_x[j]
+        r = rs[j]
+        ua, ub = a - xs[j], b - xs[j]
         # snap ends that round-off put a hair inside the disc's edge, where √(r² − u²) has an
         # infinite slope (the snap changes the integral by O((1e-9 r)^{3/2}))
         ua = -r if ua < -r * (1 - 1e-9) else ua

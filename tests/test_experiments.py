@@ -77,3 +77,32 @@ def test_fig9_rows_from_an_energy_loss_summary(tmp_path):
     share09 = float(rows["energy_loss_primary_share_beta0.9"].ours)
     share01 = float(rows["energy_loss_primary_share_beta0.1"].ours)
     assert share09 > 0.99 and share01 < share09     # rigid e(0.9) ~ 0.0015: no bounces
+
+
+@pytest.mark.parametrize("overrides,sweeps", [
+    # DEM and event on a slope (regime, v_bar, the event solver's fixed point), level
+    (["solver.t_max=8.0", "contact.damping=0.9", "surface.count=120",
+      "solver.restitution=matched", "contact.damping_mass=body"],
+     [("solver.method", ["dem", "event"]), ("surface.slope", [0.0, 2.0])]),
+    # mixed rows (ragged surfaces, L_r, the k-th collision), one with friction (E_mu, shares)
+    (["surface.kind=mixed", "surface.count=60", "start.disc=21",
+      "start.disc_policy=next_on_envelope", "contact.damping=0.9", "solver.t_max=2.0"],
+     [("contact.friction", [0.0, 0.3]), ("surface.sample", [0, 1])]),
+], ids=["slope", "mixed_friction"])
+def test_batch_summary_is_the_summary_of_its_run_files(tmp_path, overrides, sweeps):
+    """bumpsim batch computes its runs' metrics from the run's fields (no Dataset, no file):
+    its summary is bitwise the summary of the run files it writes (`--runs-dir`), every
+    variable, coordinate, dtype and attribute but the time stamp."""
+    import xarray as xr
+
+    batch = ex.run_batch(None, overrides, sweeps, runs_dir=tmp_path, collision_index=3,
+                         show_progress=False)
+    files = [tmp_path / f"{ex.case_name(c)}.nc" for c in ex.expand_sweeps(sweeps)]
+    assert all(f.is_file() for f in files)
+    again = ex.summarize(files, collision_index=3, show_progress=False).drop_vars("batch")
+    assert (again["regime"] == 2).any() or (again["mu_share"] > 0).any()   # steady / friction
+    for ds in (batch, again):
+        del ds.attrs["history"]
+    xr.testing.assert_identical(batch, again)
+    for name in batch.variables:
+        assert batch[name].dtype == again[name].dtype, name

@@ -3,6 +3,7 @@ import math
 
 import numpy as np
 import pytest
+import yaml
 
 from bumpsim import surfaces
 from bumpsim.scene import SceneError, load_scene
@@ -128,3 +129,92 @@ def test_bad_csv(tmp_path):
         load_scene({"surface": {"kind": "explicit", "file": str(f)}})
     with pytest.raises(SceneError, match="no such file"):
         load_scene({"surface": {"kind": "explicit", "file": str(tmp_path / "nope.csv")}})
+
+
+def _old_validator():
+    """The scene validator before issue 11 (defaults filled by the validator itself while it
+    validates): the oracle of the defaults now filled before validating."""
+    import copy
+
+    import jsonschema
+
+    from bumpsim.scene import _schema
+
+    props = jsonschema.Draft202012Validator.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for name, sub in properties.items():
+                if "default" in sub and name not in instance:
+                    instance[name] = copy.deepcopy(sub["default"])
+        yield from props(validator, properties, instance, schema)
+
+    cls = jsonschema.validators.extend(jsonschema.Draft202012Validator,
+                                       {"properties": set_defaults})
+    return cls(_schema())
+
+
+GOOD = [
+    {},
+    {"surface": {"kind": "mixed", "count": 80, "seed": 3}, "start": {"disc": 21}},
+    {"body": {"shape": "clump", "clump": "B"}, "start": {"trough": 5}},
+    {"contact": {"friction": 0.3}, "solver": {"dt": 1e-5}},
+    {"surface": {"kind": "explicit", "radii": [0.05, 0.06, 0.05], "gaps": 0.0}},
+]
+
+
+@pytest.mark.parametrize("cfg", GOOD + [c for c, _ in BAD])
+def test_defaults_filled_as_the_validator_filled_them(cfg):
+    """The resolved scene has the same keys in the same order (its YAML, the ``scene``
+    attribute of every result, is unchanged), and the schema reports the same first error."""
+    import copy
+
+    from bumpsim.scene import _error_message, _fill_defaults, _schema
+
+    old, new = copy.deepcopy(cfg), copy.deepcopy(cfg)
+    old_errors = sorted(_old_validator().iter_errors(old),
+                        key=lambda e: (list(e.absolute_path), e.validator))
+    _fill_defaults(new, _schema())
+    assert yaml.safe_dump(new, sort_keys=False) == yaml.safe_dump(old, sort_keys=False)
+    try:
+        load_scene(cfg)
+    except SceneError as exc:
+        if old_errors:
+            assert str(exc) == _error_message(old_errors[0])
+    else:
+        assert not old_errors
+
+
+def test_scene_sweep_is_load_scene_per_case():
+    """SceneSweep (bumpsim batch) validates the schema in full once per set of swept keys and
+    then only the swept values: the same scene and the same errors as load_scene per case."""
+    from bumpsim.experiments import expand_sweeps
+    from bumpsim.scene import SceneSweep
+
+    base = {"surface": {"kind": "mixed", "count": 60}, "start": {"disc": 21}}
+    overrides = ["start.disc_policy=next_on_envelope", "contact.damping=0.9"]
+    sweeps = [("surface.sample", [0, 1, 2]), ("contact.damping_mass", ["reduced", "body"]),
+              ("surface.slope", [0.0, 2.5])]
+    loader = SceneSweep(base, overrides)
+    for case in expand_sweeps(sweeps):
+        a, b = loader.load(case), load_scene(base, overrides + case)
+        assert a.to_yaml() == b.to_yaml()
+        for name in ("base_x", "base_r", "base_mass", "on_envelope"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+        assert (a.x0, a.y0, a.vx0, a.start_index) == (b.x0, b.y0, b.vx0, b.start_index)
+    assert loader._checked == {("surface.sample", "contact.damping_mass", "surface.slope")}
+    # bad swept values, after good ones with the same keys: load_scene's error
+    for key, value in [("contact.damping", 1.5), ("contact.damping", "high"),
+                       ("surface.sample", -1), ("surface.slope", 90.0), ("surface.samples", 1),
+                       ("start.disc", 500), ("contact.damping_mass", "heavy")]:
+        loader = SceneSweep(base, overrides)
+        good = {"contact.damping": 0.5, "surface.sample": 1, "surface.slope": 1.0,
+                "surface.samples": None, "start.disc": 22,
+                "contact.damping_mass": "body"}[key]
+        if good is not None:
+            loader.load([(key, good)])
+        with pytest.raises(SceneError) as want:
+            load_scene(base, overrides + [(key, value)])
+        with pytest.raises(SceneError) as got:
+            loader.load([(key, value)])
+        assert str(got.value) == str(want.value)

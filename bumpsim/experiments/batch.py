@@ -75,22 +75,31 @@ def run_batch(scene=None, overrides=(), sweeps=(), runs_dir=None, collision_inde
     and return their summary (one numba load for all; a tqdm bar on stderr).
 
     ``runs_dir``: also write each run's full result there as ``<case>.nc``.
+
+    The scenes come from one :class:`~bumpsim.scene.SceneSweep` (the scene of
+    ``load_scene(scene, [*overrides, *case])``, each swept value validated once). The metrics
+    of a run are computed from its :func:`~bumpsim.result.result_fields` (read
+    through :class:`~bumpsim.result.RunFields`, no Dataset), the same content its file holds
+    and :func:`.summary.summarize` reads: a batch's summary equals the summary of its run
+    files (tests/test_experiments.py). The YAML of the resolved scene is dumped only for a
+    file that is written.
     """
-    from ..api import run
-    from ..result import write_netcdf
-    from ..scene import SceneError, load_scene
+    from ..result import RunFields, result_fields, write_fields
+    from ..scene import SceneError, SceneSweep
+    from ..solvers import simulate
 
     cases = expand_sweeps(list(sweeps))
     it = progress(cases, desc="batch") if show_progress else cases
     records = []
+    loader = SceneSweep(scene, overrides)
     for case in it:
         name = case_name(case)
         try:
-            sc = load_scene(scene, list(overrides) + list(case))
+            sc = loader.load(case)
         except SceneError as exc:
             raise SceneError(f"case {name}: {exc}") from None
-        ds = run(sc)
+        fields = result_fields(sc, simulate(sc), provenance=runs_dir is not None)
         if runs_dir is not None:
-            write_netcdf(ds, Path(runs_dir) / f"{name}.nc")
-        records.append(run_record(ds, name, collision_index, sc.config))
+            write_fields(fields, Path(runs_dir) / f"{name}.nc")
+        records.append(run_record(RunFields(fields), name, collision_index, sc.config))
     return summary_dataset(records, collision_index)
