@@ -91,7 +91,12 @@ def first_passage(S, vx):
 
 def rms_vx(ds, ref_curve, n=20000):
     """RMS of v_x(S) − v_x,ref(S) over the common forward range (first passage)."""
-    s, v = first_passage(ds["S"].values, ds["vx"].values)
+    return rms_curves(first_passage(ds["S"].values, ds["vx"].values), ref_curve, n)
+
+
+def rms_curves(curve, ref_curve, n=20000):
+    """:func:`rms_vx` of two first-passage curves ``(S, v_x)``."""
+    s, v = curve
     s_ref, v_ref = ref_curve
     hi = min(s.max(), s_ref.max())
     if hi <= 0:
@@ -112,9 +117,83 @@ def record(rows, scene, method, dt, ds, wall, ref_name, ref_S, ref_curve, S_key=
           f"{r['status']}", flush=True)
 
 
-def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None):
+#: package files that cannot change a DEM run's numbers (left out of the reference's cache key)
+_NOT_IN_KEY = ("plots/", "experiments/", "record.py", "cli.py")
+
+
+def reference_key(base: dict, dt_ref: float) -> str:
+    """Cache key of a DEM reference run: SHA-256 of the scene, Δt, the dense output interval,
+    the sources of the package that make a run (every ``bumpsim/**/*.py`` and the scene schema
+    except plots, experiments, recordings and the CLI), the numpy/numba/llvmlite/Python
+    versions and the CPU model (numba compiles for the host CPU). Any change of these
+    invalidates the cached reference."""
+    import hashlib
+    import json
+    import platform
+    from importlib.metadata import version
+    from pathlib import Path
+
+    pkg = Path(bumpsim.__file__).resolve().parent
+    h = hashlib.sha256()
+    cpu = machine()["cpu"]
+    h.update(json.dumps({"scene": _cfg(base, {"dt": dt_ref}), "numpy": np.__version__,
+                         "numba": version("numba"), "llvmlite": version("llvmlite"),
+                         "python": platform.python_version(), "cpu": cpu},
+                        sort_keys=True).encode())
+    files = sorted(p for p in [*pkg.rglob("*.py"), pkg / "schemas" / "scene.schema.yaml"]
+                   if not any(p.relative_to(pkg).as_posix().startswith(x) for x in _NOT_IN_KEY))
+    for f in files:
+        h.update(f.relative_to(pkg).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    return h.hexdigest()[:20]
+
+
+def reference(base: dict, dt_ref: float, ladder: dict, cache_dir=None) -> dict:
+    """The converged DEM reference of a scene at ``dt_ref`` and its own error (Richardson,
+    from the run at ``2 dt_ref``: the ladder's own when it has that step): what the table needs
+    of them, ``{"curve": (S, v_x) first passage, "S_stop", "status", "wall", "energy_residual",
+    "err_S_stop", "rms_vx", "cached"}``. With ``cache_dir`` the result is kept in
+    ``<cache_dir>/<key>.npz`` (:func:`reference_key`: scene, Δt, the run-making sources,
+    versions, CPU) and reused while the key holds: the same numbers without the 5e-7 s runs."""
+    import json
+    from pathlib import Path
+
+    path = Path(cache_dir) / f"{reference_key(base, dt_ref)}.npz" if cache_dir else None
+    twice = [dt for dt in ladder if abs(dt - 2 * dt_ref) <= 1e-12 * dt]
+    if path is not None and path.is_file():
+        with np.load(path) as z:
+            ref = json.loads(str(z["meta"]))
+            ref["curve"] = (z["S"], z["vx"])
+        if twice:       # the partner is a ladder run (not cached): its numbers from it
+            ref2 = ladder[twice[0]][0]
+            ref["err_S_stop"] = abs(float(ref2.attrs["S_stop"]) - ref["S_stop"]) / 3
+            ref["rms_vx"] = rms_vx(ref2, ref["curve"]) / 3
+        ref["cached"] = str(path)
+        return ref
+    ds = bumpsim.run(_cfg(base, {"dt": dt_ref}))
+    curve = first_passage(ds["S"].values, ds["vx"].values)
+    ref2 = ladder[twice[0]][0] if twice else bumpsim.run(_cfg(base, {"dt": 2 * dt_ref}))
+    ref = {"S_stop": float(ds.attrs["S_stop"]), "status": str(ds.attrs["status"]),
+           "wall": float(ds.attrs["wall_seconds"]),
+           "energy_residual": float(ds.attrs["energy_residual"]),
+           "err_S_stop": abs(float(ref2.attrs["S_stop"]) - float(ds.attrs["S_stop"])) / 3,
+           "rms_vx": rms_vx(ref2, curve) / 3,
+           "computed": time.strftime("%Y-%m-%d %H:%M:%S"), "dt_ref": dt_ref}
+    if path is not None:
+        from bumpsim.result import atomic_output
+
+        with atomic_output(path) as tmp:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, S=curve[0], vx=curve[1], meta=json.dumps(ref))
+    ref["curve"] = curve
+    ref["cached"] = ""
+    return ref
+
+
+def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None,
+            cache_dir=None):
     """Run the benchmark. ``dem_dts``, ``paper_dts``, ``dt_ref``, ``scenes`` (names of
-    :data:`SCENES`) override the defaults (those of ``quick`` when it is set)."""
+    :data:`SCENES`) override the defaults (those of ``quick`` when it is set); ``cache_dir``:
+    keep the DEM references there (:func:`reference`)."""
     if dem_dts is None:
         dem_dts = [1e-4, 1e-5, 1e-6] if quick else DEM_DTS
     if paper_dts is None:
@@ -129,19 +208,16 @@ def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None)
         base = SCENES[scene]
         print(f"{scene}: DEM reference at dt = {dt_ref:g} s", flush=True)
         t0 = time.perf_counter()
-        ref = bumpsim.run(_cfg(base, {"dt": dt_ref}))
-        curve = first_passage(ref["S"].values, ref["vx"].values)
         auto = setup.time_step(bumpsim.load_scene(_cfg(base, {})))
         dem = {dt: run_timed(base, {"dt": dt}) for dt in dem_dts + [auto]}
-        # the Richardson partner at 2·dt_ref: the ladder's own run when it has that step
-        twice = [dt for dt in dem_dts if abs(dt - 2 * dt_ref) <= 1e-12 * dt]
-        ref2 = dem[twice[0]][0] if twice else bumpsim.run(_cfg(base, {"dt": 2 * dt_ref}))
-        ref_S = float(ref.attrs["S_stop"])
-        info = {"dt_ref": dt_ref, "S_stop_ref": ref_S, "status_ref": ref.attrs["status"],
-                "wall_ref": float(ref.attrs["wall_seconds"]),
-                "ref_err_S_stop_richardson": abs(float(ref2.attrs["S_stop"]) - ref_S) / 3,
-                "ref_rms_vx_richardson": rms_vx(ref2, curve) / 3,
-                "ref_energy_residual": float(ref.attrs["energy_residual"])}
+        ref = reference(base, dt_ref, {dt: dem[dt] for dt in dem_dts}, cache_dir)
+        curve, ref_S = ref["curve"], ref["S_stop"]
+        info = {"dt_ref": dt_ref, "S_stop_ref": ref_S, "status_ref": ref["status"],
+                "wall_ref": ref["wall"],
+                "ref_err_S_stop_richardson": ref["err_S_stop"],
+                "ref_rms_vx_richardson": ref["rms_vx"],
+                "ref_energy_residual": ref["energy_residual"],
+                "ref_cached": ref["cached"]}
         print(f"  reference and DEM runs done in {time.perf_counter() - t0:.0f} s: {info}",
               flush=True)
         for dt, (ds, wall) in dem.items():
@@ -163,7 +239,7 @@ def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None)
                      "event_matched_S_stop": float(evm.attrs["S_stop"]),
                      "model_diff_S_stop_dem_vs_event_matched":
                          abs(ref_S - float(evm.attrs["S_stop"])),
-                     "model_diff_rms_vx_dem_vs_event_matched": rms_vx(ref, evm_curve),
+                     "model_diff_rms_vx_dem_vs_event_matched": rms_curves(curve, evm_curve),
                      "dt_auto": auto})
         refs[scene] = info
     return rows, refs
@@ -264,7 +340,10 @@ def markdown(rows, refs) -> str:
         out.append(f"\n## {scene}\n\nDEM reference Δt = {info['dt_ref']:g} s: S_stop = "
                    f"{info['S_stop_ref']:.9f} m (its own error, Richardson: S "
                    f"{info['ref_err_S_stop_richardson']:.1e} m, v_x "
-                   f"{info['ref_rms_vx_richardson']:.1e} m/s); event S_stop = "
+                   f"{info['ref_rms_vx_richardson']:.1e} m/s"
+                   + (f"; cached run, {info['ref_cached'].rsplit('/', 1)[-1]}, key: "
+                      "scene, Δt, run-making sources, versions, CPU" if info.get("ref_cached")
+                      else "") + "); event S_stop = "
                    f"{info['event_S_stop']:.6f} m; model difference DEM vs event (matched e): "
                    f"ΔS_stop = {info['model_diff_S_stop_dem_vs_event_matched']:.3g} m, RMS Δv_x "
                    f"= {info['model_diff_rms_vx_dem_vs_event_matched']:.3g} m/s. "
@@ -293,6 +372,9 @@ def main(argv=None):
                         "--quick: 2.5e-7)")
     p.add_argument("--scenes", nargs="+", choices=list(SCENES), metavar="SCENE",
                    help=f"scenes to run (default all: {' '.join(SCENES)})")
+    p.add_argument("--cache", metavar="DIR",
+                   help="keep the DEM reference runs in DIR and reuse them while their key "
+                        "(scene, Δt, the sources that make a run, versions, CPU) holds")
     p.add_argument("--nc", default=str(RESULTS / "work_precision.nc"))
     p.add_argument("--png", default=str(RESULTS / "work_precision.png"))
     p.add_argument("--md", help="Markdown table (default bench/results/work_precision.md)")
@@ -303,7 +385,7 @@ def main(argv=None):
 
         from bumpsim.result import write_netcdf
 
-        rows, refs = measure(a.quick, a.dem_dt, a.paper_dt, a.dt_ref, a.scenes)
+        rows, refs = measure(a.quick, a.dem_dt, a.paper_dt, a.dt_ref, a.scenes, a.cache)
         ds = to_dataset(rows, refs, machine())
         write_netcdf(ds, nc)
         if a.md:

@@ -14,6 +14,7 @@ Law and mode codes are small ints so numba kernels can branch on them.
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numba
@@ -108,6 +109,7 @@ def _impact_rhs_factory(law: int, stiffness_mode: int, beta: float):
     return rhs, total_force
 
 
+@functools.lru_cache(maxsize=4096)
 def restitution(damping: float, law: str = "hertz", dashpot: str = "full",
                 dashpot_stiffness_mode: str = "tangent", mass_ratio: float = 1.0) -> float:
     """Coefficient of restitution ``e = -v_out/v_in`` of one head-on impact (SPEC §2).
@@ -122,7 +124,9 @@ def restitution(damping: float, law: str = "hertz", dashpot: str = "full",
     Closed forms recovered (tests): linear + full: ``exp(-βπ/√(1-β²))``; Hertz + tangent + full:
     ``exp(-π√1.2 β/√(1-1.2β²))`` (0 for β ≥ √(5/6)). ``no_tension`` has no closed form.
 
-    Returns 0 when the body never leaves the contact (overdamped).
+    Returns 0 when the body never leaves the contact (overdamped). Remembered per process
+    (a pure function of its arguments; one integration costs ~30 ms, and a batch of rigid runs
+    asks for the same few values again and again).
     """
     from scipy.integrate import solve_ivp
 

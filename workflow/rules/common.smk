@@ -199,7 +199,7 @@ def _values(xs) -> str:
 def _incline_batches() -> dict:
     """SPEC §9 / issue 12 (docs/incline.md): one batch per part of the incline experiment.
     Base radius = body radius / size ratio and the row length in base discs (`count`) are set
-    from the config; a sweep over several keys at once is written `key1|key2=a1|a2,b1|b2`."""
+    from the config; a part's own `scene:` overrides come after the group's (`incline.scene`); a sweep over several keys at once is written `key1|key2=a1|a2,b1|b2`."""
     c = C["incline"]
     body_r = c["phase"]["body_radius"]
     base = _overrides("incline", {"contact.damping": c["damping"],
@@ -213,7 +213,7 @@ def _incline_batches() -> dict:
                  [("solver.method", _values(c["methods"])),
                   ("contact.damping_mass", _values(c["conventions"])), slopes]),
         # (c) independence of the material (beta, convention) and of the start (v0)
-        "independence": ({**base, "solver.method": "dem"},
+        "independence": ({**base, "solver.method": "dem", **c["independence"]["scene"]},
                          [("surface.slope", _values(c["independence"]["slopes"])),
                           ("contact.damping_mass", _values(c["conventions"])),
                           ("contact.damping", _values(c["independence"]["damping"])),
@@ -225,7 +225,7 @@ def _incline_batches() -> dict:
                    ("contact.damping_mass", _values(c["conventions"])),
                    ("start.vx", _values(c["level_v0"]))]),
         # (d) trapping distance vs theta and v0 below the steady range
-        "trapping": ({**base, "solver.method": "dem"},
+        "trapping": ({**base, "solver.method": "dem", **c["trapping"]["scene"]},
                      [("contact.damping_mass", _values(c["conventions"])),
                       ("surface.slope", _values(c["trapping"]["slopes"])),
                       ("start.vx", _values(c["trapping"]["v0"]))]),
@@ -239,7 +239,8 @@ def _incline_batches() -> dict:
         pairs.append(f"{rb:.12g}|{int(math.ceil(c['row_length'] / (2.0 * rb))) + 2}")
     for v0 in p["v0"]:       # one job per v0: the two halves of every cell run in parallel
         out[f"phase_v0~{v0}"] = ({**base, "solver.method": "dem", "body.radius": body_r,
-                                  "contact.damping_mass": p["damping_mass"], "start.vx": v0},
+                                  "contact.damping_mass": p["damping_mass"], "start.vx": v0,
+                                  **p["scene"]},
                                  [("surface.radius|surface.count", ",".join(pairs)),
                                   ("surface.slope", _values(p["slopes"]))])
     # (f) random spacing: seeded mixed rows and the uniform row of the same mean pitch
@@ -255,7 +256,8 @@ def _incline_batches() -> dict:
                       "surface.radius_sd": rnd["radius"]["sd"],
                       "surface.gap_mean": rnd["gap"]["mean"], "surface.gap_sd": rnd["gap"]["sd"],
                       "surface.count": int(math.ceil(c["row_length"] / pitch)) + rnd["start_disc"],
-                      "start.disc": rnd["start_disc"], "start.disc_policy": "next_on_envelope"},
+                      "start.disc": rnd["start_disc"], "start.disc_policy": "next_on_envelope",
+                      **rnd["scene"]},
                      [("surface.kind|surface.sample", ",".join(kinds))])
     return out
 
@@ -378,7 +380,8 @@ def work_precision_args() -> str:
         raise ValueError(f"work_precision.dt_ref = {w['dt_ref']} must be below every dem_dt")
     return " ".join([f"--dem-dt {' '.join(map(str, w['dem_dt']))}",
                      f"--paper-dt {' '.join(map(str, w['paper_dt']))}",
-                     f"--dt-ref {w['dt_ref']}", f"--scenes {' '.join(w['scenes'])}"])
+                     f"--dt-ref {w['dt_ref']}", f"--scenes {' '.join(w['scenes'])}",
+                     f"--cache {RES}/cache/work_precision"])
 
 
 def runs(exp) -> list:
