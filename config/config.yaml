@@ -131,12 +131,14 @@ incline:                 # SPEC §9 / issue 12: inclined lines (docs/incline.md)
   trapping:              # (d) distance before rest against theta and v0 below the steady range
     slopes: [0.0, 0.05, 0.1, 0.15]
     v0: [0.1, 0.25, 0.5, 1.0, 2.0]
+    scene: {solver.dt_safety: 0.05}   # regimes and rest troughs as at 0.005 (bench/incline_dt.py)
   phase:                 # (e) regime map theta x R/r, each cell from every v0
     size_ratio: [2, 3, 4, 6, 8, 10]   # R/r: body radius / base radius
     body_radius: 0.3     # m; the base radius is body_radius / size_ratio (touching discs)
     slopes: [0.1, 0.3, 1.0, 2.0, 4.0, 8.0, 12.0, 20.0]
     v0: [0.1, 2.0]           # one batch job per v0
     damping_mass: body   # one restitution for every R/r (under reduced it changes with r_j)
+    scene: {solver.dt_safety: 0.05}   # regimes as at 0.005, steady v-bar within 0.9 %
   random:                # (f) seeded mixed rows vs the uniform row of the same mean pitch
     samples: 50
     seed: 2026
@@ -145,9 +147,12 @@ incline:                 # SPEC §9 / issue 12: inclined lines (docs/incline.md)
     start_disc: 21
     radius: {mean: 0.04, sd: 0.0}     # m; sd 0: random spacing only (Dippel 1996)
     gap: {mean: 0.02, sd: 0.0065}     # m
+    scene: {solver.dt_safety: 0.07}   # all 51 steady as at 0.005, v-bar within 0.52 %
   recording:             # results/recordings/incline_regimes.rrd: a steady and an accelerating run
     steady: {slope: 1.0, damping_mass: reduced, t_max: 10.0}
     accelerating: {slope: 6.0, damping_mass: reduced, t_max: 10.0}
-  # Δt = 0.02 contact periods: v-bar within 1 % and every regime the same as at 0.005 (the
-  # level-line default) on the validation row, 0.3-3°, both conventions (docs/incline.md)
+  # Δt = 0.02 contact periods (vbar, independence, level); trapping, phase and random override
+  # it in their `scene:`. Each part's value: the largest of the ladder 0.02, 0.03, 0.05, 0.07 at
+  # which (and below) every run keeps its regime, steady v-bar within 1 % and rest trough of the
+  # reference at 0.005 (bench/incline_dt.py -> bench/results/incline_dt.md, docs/incline.md)
   scene: {solver.dt_safety: 0.02}

@@ -274,6 +274,7 @@ properties:
           slopes: {$ref: "#/definitions/slopes", default: [1.0, 2.0]}
           damping: {$ref: "#/definitions/betas", default: [0.1, 0.5, 0.9]}
           v0: {type: array, minItems: 1, uniqueItems: true, items: {type: number}, default: [0.1, 0.5, 2.0]}
+          scene: {$ref: "#/definitions/overrides", default: {}}
       trapping:
         type: object
         additionalProperties: false
@@ -281,6 +282,7 @@ properties:
         properties:
           slopes: {$ref: "#/definitions/slopes", default: [0.0, 0.05, 0.1, 0.15]}
           v0: {type: array, minItems: 1, uniqueItems: true, items: {type: number}, default: [0.1, 0.25, 0.5, 1.0, 2.0]}
+          scene: {$ref: "#/definitions/overrides", default: {}}
       phase:
         type: object
         additionalProperties: false
@@ -291,6 +293,7 @@ properties:
           slopes: {$ref: "#/definitions/slopes", default: [0.1, 0.3, 1.0, 2.0, 4.0, 8.0, 12.0, 20.0]}
           v0: {type: array, minItems: 1, uniqueItems: true, items: {type: number}, default: [0.1, 2.0]}
           damping_mass: {$ref: "#/definitions/damping_mass", default: body}
+          scene: {$ref: "#/definitions/overrides", default: {}}
       random:
         type: object
         additionalProperties: false
@@ -315,6 +318,7 @@ properties:
             properties:
               mean: {type: number, minimum: 0, default: 0.02}
               sd: {type: number, minimum: 0, default: 0.0065}
+          scene: {$ref: "#/definitions/overrides", default: {}}
       recording:
         type: object
         additionalProperties: false
