@@ -68,7 +68,12 @@ def main():
     for _ in range(a.rounds):
         for t in a.trees:
             got[t] += measure(t, a.runs, a.repeats)
-    rows = [[t, len(v), f"{sorted(v)[len(v) // 2]:.2f}", f"{min(v):.2f}", f"{max(v):.2f}"]
+    def commit(t):
+        r = subprocess.run(["git", "-C", t, "log", "-1", "--format=%h %s"], capture_output=True,
+                           text=True)
+        return r.stdout.strip()[:60] or "?"
+
+    rows = [[f"{t} ({commit(t)})", len(v), f"{sorted(v)[len(v) // 2]:.2f}", f"{min(v):.2f}", f"{max(v):.2f}"]
             for t, v in got.items()]
     md = ["# Per-run Python overhead of bumpsim batch (bench/batch_overhead.py)", "",
           f"{m['cpu']}, load average at start {', '.join(f'{x:.1f}' for x in m['load_average'])};"
