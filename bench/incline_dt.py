@@ -63,7 +63,7 @@ def run_all(batches: dict, dt_safety: float, t_max: float | None) -> dict:
 
     rows = {}
     for name, (sets, sweeps) in batches.items():
-        extra = [f"solver.dt_safety={dt_safety}"]
+        extra = [f"solver.dt_safety={dt_safety}"] if dt_safety is not None else []
         if t_max is not None:
             extra.append(f"solver.t_max={t_max}")
         t0 = time.process_time()
@@ -158,8 +158,65 @@ def derived(rows: dict) -> str:
             f"{(np.mean(mixed) / uni - 1) * 100:+.2f} %")
 
 
+def t_max_study(args) -> None:
+    """``--t-max-ladder``: the runs at the configured time steps with shorter ``solver.t_max``
+    against the configured run (t_max of the config). The trajectory up to the shorter t_max is
+    the same (same Δt); what changes is the window of v̄ (the second half of the run) and the
+    regime test on it. Per part: the shortest t_max at which, at it and at every longer one,
+    every run keeps the configured run's regime, steady v̄ within 1 % and rest trough (no
+    exclusions)."""
+    ladder = sorted((float(x) for x in args.t_max_ladder.split(",")), reverse=True)
+    m = machine()
+    t0 = time.time()
+    batches = workflow_batches(args.config)
+    ref = run_all(batches, None, None)
+    runs = {v: run_all(batches, None, v) for v in ladder}
+    cmp = {v: compare(ref, runs[v]) for v in ladder}
+    chosen = {}
+    for part in RULE_PARTS + ("level",):
+        keys = [k for k in cmp[ladder[0]] if ref[k]["part"].split("_v0~")[0] == part]
+        best = None
+        for v in ladder:
+            if any(_fails(cmp[v][k]) for k in keys):
+                break
+            best = v
+        chosen[part] = best
+    head = ["t_max (s)", "part", "runs", "regime changed", "steady in both",
+            "median |Δv̄|/v̄ (%)", "max |Δv̄|/v̄ (%)", "beyond 1 %", "same rest trough",
+            "steps", "steps / configured"]
+    changed = {v: sorted(f"{k}: {d['regime_ref']} → {d['regime']}" for k, d in cmp[v].items()
+                         if not d["regime_same"]) for v in ladder}
+    beyond = {v: sorted(f"{k}: {d['dv'] * 100:+.2f} %" for k, d in cmp[v].items()
+                        if d["dv"] is not None and abs(d["dv"]) > VBAR_TOL) for v in ladder}
+    lines = ["# Incline group: run length from measured error (bench/incline_dt.py "
+             "--t-max-ladder)", "",
+             f"{m.get('cpu', '')}, load average at start "
+             f"{', '.join(f'{x:.1f}' for x in m.get('load_average', []))}; {m.get('date', '')}; "
+             f"{time.time() - t0:.0f} s wall.", "",
+             "Every run of the workflow's incline batches at its configured time step, with "
+             f"solver.t_max {', '.join(f'{v:g}' for v in ladder)} s against the configured run. "
+             "Rule per part: the shortest t_max at which, at it and at every longer one, every "
+             f"run keeps the configured run's regime, steady v̄ within {VBAR_TOL:.0%} and rest "
+             "trough (no exclusions).", "",
+             md_table(["part", "shortest t_max (s)"],
+                      [[p, f"**{v:g}**" if v is not None else "none (keeps the config's)"]
+                       for p, v in chosen.items()]),
+             md_table(head, summary_rows(ref, runs, cmp, ladder)), ""]
+    for v in ladder:
+        lines += [f"t_max {v:g}: regime changes: " + ("; ".join(changed[v]) or "none")
+                  + "; v̄ beyond 1 %: " + ("; ".join(beyond[v]) or "none"), ""]
+    write_text("\n".join(lines), f"incline_tmax{args.tag}.md")
+    write_json({"ladder": ladder, "chosen": chosen, "reference": ref,
+                "runs": {str(v): runs[v] for v in ladder},
+                "compare": {str(v): cmp[v] for v in ladder}, "machine": m},
+               f"incline_tmax{args.tag}.json")
+    print("\n".join(lines))
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--t-max-ladder", default=None, metavar="T1,T2,...",
+                    help="the run-length study instead (t_max values below the config's)")
     ap.add_argument("--ref", type=float, default=0.005)
     ap.add_argument("--ladder", default="0.02,0.03,0.05,0.07")
     ap.add_argument("--t-max", type=float, default=None,
@@ -169,6 +226,8 @@ def main():
     ap.add_argument("--from-json", action="store_true",
                     help="only redo the tables from bench/results/incline_dt<tag>.json")
     args = ap.parse_args()
+    if args.t_max_ladder:
+        return t_max_study(args)
     tag = args.tag
     t0 = time.time()
     if args.from_json:
