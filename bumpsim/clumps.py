@@ -252,9 +252,11 @@ def ring_geometry(n: int, primary_radius: float = 1.0, phase: float = math.pi / 
     if not 0.0 < sub_radius <= 1.0:
         raise ValueError(f"sub_radius = {sub_radius}: must be in (0, 1]")
     rho = sub_radius * primary_radius * math.sin(math.pi / n)
-    ang = phase + TWO_PI * np.arange(n) / n
-    x = np.concatenate(([0.0], primary_radius * np.cos(ang)))
-    y = np.concatenate(([0.0], primary_radius * np.sin(ang)))
+    ang = (phase + TWO_PI * np.arange(n) / n).tolist()
+    # math.cos/sin (the C library's), not numpy's SIMD loops, which differ in the last bit
+    # between AVX2 and AVX-512 CPUs: the same clump on every machine
+    x = np.array([0.0] + [primary_radius * math.cos(a) for a in ang])
+    y = np.array([0.0] + [primary_radius * math.sin(a) for a in ang])
     r = np.concatenate(([primary_radius], np.full(n, rho)))
     return x, y, r
 

@@ -71,10 +71,15 @@ class CentroidProfile:
                 f"the gap between base discs {d[j] + 1} and {d[j + 1] + 1} is so wide that the "
                 "body would touch the base line y = 0 (not modelled)")
         self.trough = (xs[d[:-1]] < self.corner_x) & (self.corner_x < xs[d[1:]])
-        self.phi_hi = np.arctan2(np.sqrt(np.maximum(R[d] ** 2 - (self.xl - xs[d]) ** 2, 0)),
-                                 self.xl - xs[d])
-        self.phi_lo = np.arctan2(np.sqrt(np.maximum(R[d] ** 2 - (self.xr - xs[d]) ** 2, 0)),
-                                 self.xr - xs[d])
+        # math.atan2 (the C library's, correctly rounded on x86-64 glibc), not np.arctan2:
+        # numpy dispatches its float64 arctan2 to SVML on AVX-512 CPUs, whose last bit differs
+        # from the AVX2 path, and the slides' angle limits would then depend on the machine
+        # (seen: 1e-12 m on a mixed row, Intel Xeon vs AMD EPYC)
+        hx, lx = self.xl - xs[d], self.xr - xs[d]
+        hy = np.sqrt(np.maximum(R[d] ** 2 - hx ** 2, 0))
+        ly = np.sqrt(np.maximum(R[d] ** 2 - lx ** 2, 0))
+        self.phi_hi = np.array([math.atan2(a, b) for a, b in zip(hy.tolist(), hx.tolist())])
+        self.phi_lo = np.array([math.atan2(a, b) for a, b in zip(ly.tolist(), lx.tolist())])
         self.arc_of_disc = np.full(len(xs), -1, dtype=np.int64)
         self.arc_of_disc[d] = np.arange(len(d))
 
