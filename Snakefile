@@ -23,27 +23,12 @@ report: "workflow/report/workflow.rst"
 include: "workflow/rules/common.smk"
 
 
-wildcard_constraints:
-    experiment="|".join(SUMMARIZED + ["energy_budget"]),
-    case=r"[^/]+",
-
-
+# the gather_<group> jobs are local too (localrule: True in simulate.smk): reading files and
+# drawing, no simulation
 localrules:
     all,
-    summarize,
     compare,
     benchmarks,
-    figures_validation,
-    figures_damping,
-    figures_energy_loss,
-    figures_energy_budget,
-    figures_gap_sweep,
-    figures_mixed,
-    figures_conventions,
-    figures_clumps,
-    figures_incline,
-    incline_report,
-    figures_friction,
 
 
 rule all:

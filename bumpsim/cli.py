@@ -396,17 +396,56 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=_cmd_record)
 
     _add_experiment_commands(sub)
+    ch = sub.add_parser("chain", help=f"several bumpsim commands in one process: CMD ARGS "
+                                      f"{CHAIN_SEP} CMD ARGS ... (run in order; stops at the "
+                                      "first that fails)")
+    ch.add_argument("commands", nargs=argparse.REMAINDER,
+                    help=f"bumpsim command lines separated by {CHAIN_SEP!r}")
+    ch.set_defaults(func=_cmd_chain)
     return p
 
 
-def main(argv=None) -> int:
+#: the word that separates the commands of ``bumpsim chain``
+CHAIN_SEP = "::"
+
+
+def _cmd_chain(args) -> int:
+    """``bumpsim chain CMD ARGS :: CMD ARGS ...``: several bumpsim commands in one process, in
+    order (one interpreter start, one set of imports and numba cache loads for all of them: the
+    workflow's fused jobs, docs/workflow.md). Every command line is parsed before the first
+    runs; the first that fails ends the chain with its exit code."""
+    steps, cur = [], []
+    for word in args.commands:
+        if word == CHAIN_SEP:
+            steps.append(cur)
+            cur = []
+        else:
+            cur.append(word)
+    steps.append(cur)
+    if any(not s for s in steps):
+        raise ValueError(f"chain: an empty command (commands are separated by {CHAIN_SEP!r})")
+    if any(s[0] == "chain" for s in steps):
+        raise ValueError("chain: a chain cannot contain a chain")
     parser = build_parser()
-    args = parser.parse_args(argv)
+    parsed = [parser.parse_args(s) for s in steps]  # bad arguments: exit 2 before any runs
+    for a in parsed:
+        rc = _dispatch(a)
+        if rc:
+            return rc
+    return 0
+
+
+def _dispatch(args) -> int:
     try:
         return args.func(args)
     except (SceneError, ValueError) as exc:
         print(f"bumpsim: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+
+
+def main(argv=None) -> int:
+    parser = build_parser()
+    return _dispatch(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

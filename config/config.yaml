@@ -25,6 +25,14 @@ benchmarks: true         # results/benchmarks.csv from every job's benchmark TSV
 # e.g. {solver.dt_safety: 0.005} for a finer DEM time step (default 0.01).
 scene: {}
 
+# At most this many jobs (one process each) share the batches of a sweep experiment: a process
+# costs ~1 s before its first step, a job uses one core (docs/workflow.md, "Jobs").
+jobs:
+  gap_sweep: 1           # 4 batches (one per r-bar), 44 runs
+  conventions: 2         # 6 batches (DEM and event per v0)
+  mixed: 4               # the 10 chunks of `mixed.chunk` samples
+  incline: 2             # 7 batches (vbar, independence, level, trapping, phase per v0, random)
+
 # --- experiments -------------------------------------------------------------------------------
 validation:              # Fig. 7: uniform touching 0.05 m discs, DEM vs the exact rigid model
   v0: [0.3, 0.5, 1.0]    # initial velocities (m/s)
@@ -57,7 +65,7 @@ gap_sweep:               # Figs. 12-14: uniform rows r-bar x eta (a Paramspace t
 
 mixed:                   # Figs. 16-19: seeded random rows (SPEC §4), start on disc 21
   samples: 250           # surfaces per gap reading (sample k = child k of SeedSequence(seed))
-  chunk: 50              # samples per job (one process runs a chunk: ~0.2 s per sample)
+  chunk: 50              # samples per batch file (the chunks are dealt to `jobs.mixed` jobs)
   seed: 2019
   v0: 0.5
   damping: 0.9           # the paper does not say; recorded here (SPEC §6)

@@ -313,8 +313,8 @@ for _exp, _names in RECORDING_OF.items():
         ALL_RECORDINGS.setdefault(_name, (_exp, []))[1].append(f"{RES}/{_exp}/runs/{_case}.nc")
 
 
-def batch_args(wildcards) -> str:
-    overrides, sweeps = BATCHES[wildcards.experiment][wildcards.case]
+def batch_args(exp, case) -> str:
+    overrides, sweeps = BATCHES[exp][case]
     sweep = " ".join(shlex.quote(f"--sweep={k}={v}") for k, v in sweeps)
     extra = f"--collision-index {C['mixed']['collision_index']}"
     return f"{set_args(overrides)} {sweep} {extra}"
@@ -358,12 +358,6 @@ def recordings(exp) -> list:
     return [f"{RES}/recordings/{n}.rrd" for n, (e, _) in ALL_RECORDINGS.items() if e == exp]
 
 
-def record_cases_arg(exp) -> str:
-    """The `bumpsim record --cases` mapping of one experiment (inline JSON, shell-quoted)."""
-    cases = {n: fs for n, (e, fs) in ALL_RECORDINGS.items() if e == exp}
-    return shlex.quote(json.dumps(cases, separators=(",", ":")))
-
-
 def recorded_runs(exp) -> list:
     """Case names of the single runs made only for a recording (the mixed samples)."""
     return list(EXTRA_RUNS.get(exp, {})) if RECORD and exp in RECORDED else []
@@ -396,16 +390,11 @@ def summary(exp) -> str:
     return f"{RES}/{exp}/summary.nc"
 
 
-#: experiments whose single runs are made by a rule simulate_<experiment> (run files)
-SINGLE_RUN_EXPERIMENTS = ["validation", "damping", "energy_loss", "energy_budget", "clumps",
-                          "mixed", "incline", "friction"]
-
 #: experiments with a summary file (all but the single-run energy budget)
 SUMMARIZED = ["validation", "damping", "energy_loss", "gap_sweep", "mixed", "conventions",
               "clumps", "incline", "friction"]
 
-#: experiment -> (inputs: "runs" or "summary", {figure file stem: bumpsim figure name});
-#: one job draws all figures of an experiment (rule figures_<experiment>)
+#: experiment -> (inputs: "runs" or "summary", {figure file stem: bumpsim figure name})
 FIGURES = {
     "validation": ("runs", {"fig07_validation": "validation"}),
     "damping": ("runs", {"fig08_damping": "damping"}),
@@ -446,7 +435,7 @@ def figure_files(exp) -> list:
 
 
 def figure_outputs(exp) -> dict:
-    """Named outputs of rule figures_<exp>, flagged for the report."""
+    """The figures of one experiment as named outputs, flagged for the report."""
     return {f: report(f"{RES}/figures/{f}.png", caption=f"../report/{exp}.rst",
                       category="Figures", subcategory=exp)
             for f in FIGURES[exp][1]}
@@ -469,27 +458,145 @@ def compare_inputs() -> dict:
     return out
 
 
+# ------------------------------------------------------------------------------ the job plan
+# Every job is one `bumpsim chain` process (CMD :: CMD ...: one interpreter start, one set of
+# imports and numba cache loads for all its commands; docs/workflow.md "Jobs"). A simulation job
+# makes run or batch files; a gather job turns the files of a group of experiments into their
+# summaries, figures, recordings (and the incline tables). Any output can be requested alone:
+# its job (a few seconds) reruns.
+
+#: group -> experiments whose single runs one job makes (rule simulate_<group>); incline and
+#: mixed have single runs only for their recordings
+RUN_GROUPS = {"trajectories": ["validation", "damping", "energy_loss", "energy_budget"],
+              "extras": ["clumps", "friction", "incline", "mixed"]}
+
+#: group -> experiments whose summaries, figures and recordings one job makes (gather_<group>)
+GATHER_GROUPS = {"trajectories": ["validation", "damping", "energy_loss", "energy_budget"],
+                 "extras": ["clumps", "friction"], "gap_sweep": ["gap_sweep"],
+                 "conventions": ["conventions"], "mixed": ["mixed"], "incline": ["incline"]}
+
+
+def _chain(steps) -> str:
+    """One bumpsim process running the given command lines in order (`bumpsim chain`)."""
+    return f"{BUMPSIM} chain " + " :: ".join(steps)
+
+
+def _batch_size(exp, case) -> int:
+    """Runs in one batch (the product of its sweep lengths; a sample range a:b has b - a)."""
+    n = 1
+    for _, values in BATCHES[exp][case][1]:
+        if ":" in values and "," not in values:
+            a, b = values.split(":")
+            n *= int(b) - int(a)
+        else:
+            n *= len(values.split(","))
+    return n
+
+
+def _deal(exp) -> list:
+    """The batches of one experiment dealt to at most `jobs.<exp>` jobs: largest first, each to
+    the job with the fewest runs so far (run counts as the cost; the order kept within a job)."""
+    cases = list(BATCHES[exp])
+    n = max(1, min(C["jobs"][exp], len(cases)))
+    load, parts = [0] * n, [[] for _ in range(n)]
+    for case in sorted(cases, key=lambda c: -_batch_size(exp, c)):
+        k = load.index(min(load))
+        parts[k].append(case)
+        load[k] += _batch_size(exp, case)
+    return [sorted(p, key=cases.index) for p in parts if p]
+
+
+def _sim_jobs() -> dict:
+    """rule name -> {runs: [experiments], batches: [(experiment, case)], log, bench}."""
+    jobs = {}
+    for group, exps in RUN_GROUPS.items():
+        exps = [e for e in exps if ENABLED.get(e) and run_cases(e)]
+        if exps:
+            jobs[f"simulate_{group}"] = {"runs": exps, "batches": [],
+                                         "log": f"{LOG}/simulate/{group}.log",
+                                         "bench": f"{BENCH}/simulate/{group}.tsv"}
+    for exp in BATCHES:
+        if not ENABLED.get(exp):
+            continue
+        for k, part in enumerate(_deal(exp), 1):
+            jobs[f"batch_{exp}_{k}"] = {"runs": [], "batches": [(exp, c) for c in part],
+                                        "log": f"{LOG}/batch/{exp}/{k}.log",
+                                        "bench": f"{BENCH}/batch/{exp}/{k}.tsv"}
+    return jobs
+
+
+def sim_outputs(job) -> list:
+    return ([f for e in job["runs"] for f in run_files(e)]
+            + [f"{RES}/{e}/batches/{c}.nc" for e, c in job["batches"]])
+
+
+def sim_inputs(job) -> list:
+    """Scene files the job's runs read (the clump scenes)."""
+    return sorted({f for e in job["runs"] for f, _ in run_cases(e).values() if f})
+
+
+def sim_command(job) -> str:
+    steps = [f"run --cases {cases_arg(e)} --outdir {RES}/{e}/runs" for e in job["runs"]]
+    steps += [f"batch -o {RES}/{e}/batches/{c}.nc {batch_args(e, c)}" for e, c in job["batches"]]
+    return _chain(steps)
+
+
+def run_files(exp) -> list:
+    """Every single-run file of one experiment: its cases and the runs made for recordings."""
+    return [f"{RES}/{exp}/runs/{c}.nc" for c in run_cases(exp)]
+
+
+def _gather_jobs() -> dict:
+    """rule name -> {experiments, inputs, outputs (unnamed, named), command, log, bench}."""
+    jobs = {}
+    for group, exps in GATHER_GROUPS.items():
+        exps = [e for e in exps if ENABLED.get(e)]
+        summed = [e for e in exps if e in SUMMARIZED]
+        figs = [e for e in exps if e in FIGURES]
+        recs = {n: fs for n, (e, fs) in ALL_RECORDINGS.items()
+                if e in exps and RECORD and e in RECORDED}
+        if not (summed or figs or recs):
+            continue
+        steps = [f"summarize {' '.join(runs(e) + batches(e))} -o {summary(e)} "
+                 f"--collision-index {C['mixed']['collision_index']}" for e in summed]
+        named, unnamed = {}, [summary(e) for e in summed]
+        inputs = [f for e in summed for f in runs(e) + batches(e)]
+        if "incline" in exps:
+            hz = " ".join(f"--horizontal {p}" for p in incline_horizontal_inputs())
+            steps.append(f"incline-report {summary('incline')} {hz} "
+                         f"-o {RES}/incline/incline.md --nc {RES}/incline/incline_tables.nc")
+            named["incline_md"] = report(f"{RES}/incline/incline.md",
+                                         caption="../report/incline.rst", category="Incline")
+            unnamed.append(f"{RES}/incline/incline_tables.nc")
+        for e in figs:
+            steps.append(f"figure {figure_args(e)}")
+            named.update(figure_outputs(e))
+            inputs += figure_inputs(e)
+        if recs:
+            steps.append(f"record --cases {shlex.quote(json.dumps(recs, separators=(',', ':')))}"
+                         f" --outdir {RES}/recordings --fps {C['recording']['fps']}")
+            unnamed += [f"{RES}/recordings/{n}.rrd" for n in recs]
+            inputs += [f for fs in recs.values() for f in fs]
+        own = set(unnamed) | {str(v) for v in named.values()}
+        jobs[f"gather_{group}"] = {
+            "experiments": exps, "inputs": sorted(set(inputs) - own), "unnamed": unnamed,
+            "named": named, "command": ("CI=true " if recs else "") + _chain(steps),
+            "log": f"{LOG}/gather/{group}.log", "bench": f"{BENCH}/gather/{group}.tsv"}
+    return jobs
+
+
+SIM_JOBS = _sim_jobs()
+GATHER_JOBS = _gather_jobs()
+
+
 def benchmark_files() -> list:
     """The benchmark TSV of every job `rule all` runs (inputs of rule benchmarks)."""
-    out = []
-    for exp, on in ENABLED.items():
-        if not on:
-            continue
-        if run_cases(exp):
-            out.append(f"{BENCH}/simulate/{exp}.tsv")
-        out += [f"{BENCH}/batch/{exp}/{c}.tsv" for c in BATCHES.get(exp, {})]
-        if exp in SUMMARIZED:
-            out.append(f"{BENCH}/summarize/{exp}.tsv")
-    out += [f"{BENCH}/figures/{exp}.tsv" for exp in FIGURES if ENABLED.get(exp)]
+    out = [j["bench"] for j in SIM_JOBS.values()] + [j["bench"] for j in GATHER_JOBS.values()]
     if C["comparison"]:
         out.append(f"{BENCH}/compare/paper_comparison.tsv")
-    out += [f"{BENCH}/record/{e}.tsv" for e in RECORDED if recordings(e)]
     if ENABLED.get("work_precision"):
         out.append(f"{BENCH}/work_precision/work_precision.tsv")
-    if ENABLED.get("incline"):
-        out.append(f"{BENCH}/incline/report.tsv")
     return out
-
 
 def all_targets() -> list:
     t = [summary(e) for e in SUMMARIZED if ENABLED.get(e)]

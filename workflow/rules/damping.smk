@@ -3,25 +3,6 @@
 # simulate.smk. `snakemake damping` builds this part.
 
 
-rule figures_damping:
-    """All figures of this experiment, drawn in one process (`bumpsim figure`)."""
-    input:
-        figure_inputs("damping"),
-    output:
-        **figure_outputs("damping"),
-    params:
-        args=figure_args("damping"),
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/figures/damping.log",
-    benchmark:
-        f"{BENCH}/figures/damping.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} figure {params.args} > {log} 2>&1"
-
-
 rule damping:
     input:
         summary('damping'),

@@ -3,25 +3,6 @@
 # simulate.smk. `snakemake energy_budget` builds this part.
 
 
-rule figures_energy_budget:
-    """All figures of this experiment, drawn in one process (`bumpsim figure`)."""
-    input:
-        figure_inputs("energy_budget"),
-    output:
-        **figure_outputs("energy_budget"),
-    params:
-        args=figure_args("energy_budget"),
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/figures/energy_budget.log",
-    benchmark:
-        f"{BENCH}/figures/energy_budget.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} figure {params.args} > {log} 2>&1"
-
-
 rule energy_budget:
     input:
         runs('energy_budget'),

@@ -3,25 +3,6 @@
 # simulate.smk. `snakemake energy_loss` builds this part.
 
 
-rule figures_energy_loss:
-    """All figures of this experiment, drawn in one process (`bumpsim figure`)."""
-    input:
-        figure_inputs("energy_loss"),
-    output:
-        **figure_outputs("energy_loss"),
-    params:
-        args=figure_args("energy_loss"),
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/figures/energy_loss.log",
-    benchmark:
-        f"{BENCH}/figures/energy_loss.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} figure {params.args} > {log} 2>&1"
-
-
 rule energy_loss:
     input:
         summary('energy_loss'),

@@ -4,25 +4,6 @@
 # shared rules of simulate.smk (rule simulate_friction). `snakemake friction` builds this part.
 
 
-rule figures_friction:
-    """All figures of this experiment, drawn in one process (`bumpsim figure`)."""
-    input:
-        figure_inputs("friction"),
-    output:
-        **figure_outputs("friction"),
-    params:
-        args=figure_args("friction"),
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/figures/friction.log",
-    benchmark:
-        f"{BENCH}/figures/friction.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} figure {params.args} > {log} 2>&1"
-
-
 rule friction:
     input:
         summary("friction"),

@@ -4,25 +4,6 @@
 # simulate.smk. `snakemake gap_sweep` builds this part.
 
 
-rule figures_gap_sweep:
-    """All figures of this experiment, drawn in one process (`bumpsim figure`)."""
-    input:
-        figure_inputs("gap_sweep"),
-    output:
-        **figure_outputs("gap_sweep"),
-    params:
-        args=figure_args("gap_sweep"),
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/figures/gap_sweep.log",
-    benchmark:
-        f"{BENCH}/figures/gap_sweep.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} figure {params.args} > {log} 2>&1"
-
-
 rule gap_sweep:
     input:
         summary('gap_sweep'),

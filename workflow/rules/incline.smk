@@ -7,49 +7,6 @@
 # `snakemake incline` builds this part.
 
 
-rule incline_report:
-    """The incline tables (v-bar(theta), friction-law fits, independence spreads, trapping fit,
-    phase boundaries, random spacing) from the summaries (`bumpsim incline-report`)."""
-    input:
-        summary=summary("incline"),
-        horizontal=incline_horizontal_inputs(),
-    output:
-        md=report(f"{RES}/incline/incline.md", caption="../report/incline.rst",
-                  category="Incline"),
-        nc=f"{RES}/incline/incline_tables.nc",
-    params:
-        horizontal=lambda wc, input: " ".join(f"--horizontal {p}" for p in input.horizontal),
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/incline/report.log",
-    benchmark:
-        f"{BENCH}/incline/report.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} incline-report {input.summary} {params.horizontal} -o {output.md} "
-        "--nc {output.nc} > {log} 2>&1"
-
-
-rule figures_incline:
-    """All figures of this experiment, drawn in one process (`bumpsim figure`)."""
-    input:
-        figure_inputs("incline"),
-    output:
-        **figure_outputs("incline"),
-    params:
-        args=figure_args("incline"),
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/figures/incline.log",
-    benchmark:
-        f"{BENCH}/figures/incline.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} figure {params.args} > {log} 2>&1"
-
-
 rule incline:
     input:
         summary("incline"),

@@ -4,25 +4,6 @@
 # simulate.smk. `snakemake mixed` builds this part.
 
 
-rule figures_mixed:
-    """All figures of this experiment, drawn in one process (`bumpsim figure`)."""
-    input:
-        figure_inputs("mixed"),
-    output:
-        **figure_outputs("mixed"),
-    params:
-        args=figure_args("mixed"),
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/figures/mixed.log",
-    benchmark:
-        f"{BENCH}/figures/mixed.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} figure {params.args} > {log} 2>&1"
-
-
 rule mixed:
     input:
         summary('mixed'),

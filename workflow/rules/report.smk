@@ -1,5 +1,5 @@
-# The paper-vs-ours table, rerun recordings per case, the work-precision benchmark and the
-# benchmark summary (the figure rules are in the experiment files).
+# The paper-vs-ours table, the work-precision benchmark and the benchmark summary (the
+# simulation and gather jobs are in simulate.smk).
 
 
 rule compare:
@@ -21,36 +21,6 @@ rule compare:
         ENV
     shell:
         "{params.cli} compare {params.inputs} -o {output.md} --csv {output.csv} > {log} 2>&1"
-
-
-# rule record_<experiment>: the rerun recordings of one experiment's cases in one process
-# (`bumpsim record --cases`), e.g. validation_v0~0.5.rrd (its DEM and event runs together, series
-# named by the run files' stems), clumps_C1B2_free.rrd, mixed_sample~001.rrd (both gap readings).
-for _exp in RECORDED:
-    if not recordings(_exp):
-        continue
-
-    rule:
-        name:
-            f"record_{_exp}"
-        input:
-            sorted({f for n, (e, fs) in ALL_RECORDINGS.items() if e == _exp for f in fs}),
-        output:
-            recordings(_exp),
-        params:
-            cases=record_cases_arg(_exp),
-            outdir=lambda wc, output: os.path.dirname(output[0]),
-            fps=C["recording"]["fps"],
-            cli=BUMPSIM,
-        log:
-            f"{LOG}/record/{_exp}.log",
-        benchmark:
-            f"{BENCH}/record/{_exp}.tsv"
-        conda:
-            ENV
-        shell:
-            "CI=true {params.cli} record --cases {params.cases} --outdir {params.outdir} "
-            "--fps {params.fps} > {log} 2>&1"
 
 
 rule work_precision:

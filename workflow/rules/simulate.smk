@@ -1,68 +1,56 @@
-# The three mechanisms every experiment uses: its single runs in one job (simulate_<exp>), sweeps
-# of cheap runs in one process each (batch), and gathering runs into one summary (summarize).
-# What each experiment runs is in the case tables of common.smk.
+# The jobs of every experiment (the plan is in common.smk, "the job plan"): simulation jobs that
+# make run and batch files, and gather jobs that turn them into summaries, figures and
+# recordings. Each job is one `bumpsim chain` process: one interpreter start, one set of imports
+# and numba cache loads for all its commands (issue 11: a process costs ~1-1.5 s before its
+# first step, more than most runs).
 
 
-# rule simulate_<experiment>: all single runs of one experiment in one process (`bumpsim run
-# --cases`: one interpreter start and one numba cache load for all of them, where a job per run
-# paid ~0.5-1 s each). Any run file, or `snakemake --forcerun simulate_validation`, reruns the
-# experiment's job.
-for _exp in SINGLE_RUN_EXPERIMENTS:
-    if not run_cases(_exp):
-        continue
+# rule simulate_<group> (the single runs of a group of experiments: `bumpsim run --cases` per
+# experiment) and batch_<experiment>_<k> (sweeps of cheap runs, `bumpsim batch`, several
+# batches dealt to at most `jobs.<experiment>` jobs). Any run or batch file, or
+# `snakemake --forcerun simulate_trajectories`, reruns its job.
+for _name, _job in SIM_JOBS.items():
 
     rule:
         name:
-            f"simulate_{_exp}"
+            _name
         input:
-            sorted({f for f, _ in run_cases(_exp).values() if f}),
+            sim_inputs(_job),
         output:
-            [f"{RES}/{_exp}/runs/{c}.nc" for c in run_cases(_exp)],
+            sim_outputs(_job),
         params:
-            cases=cases_arg(_exp),
-            outdir=lambda wc, output: os.path.dirname(output[0]),
-            cli=BUMPSIM,
+            command=sim_command(_job),
         log:
-            f"{LOG}/simulate/{_exp}.log",
+            _job["log"],
         benchmark:
-            f"{BENCH}/simulate/{_exp}.tsv"
+            _job["bench"]
         conda:
             ENV
         shell:
-            "{params.cli} run --cases {params.cases} --outdir {params.outdir} > {log} 2>&1"
+            "{params.command} > {log} 2>&1"
 
 
-rule batch:
-    """A sweep of scenes run in one process (`bumpsim batch`, tqdm progress in the log)."""
-    output:
-        f"{RES}/{{experiment}}/batches/{{case}}.nc",
-    params:
-        args=batch_args,
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/batch/{{experiment}}/{{case}}.log",
-    benchmark:
-        f"{BENCH}/batch/{{experiment}}/{{case}}.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} batch -o {output} {params.args} > {log} 2>&1"
+# rule gather_<group>: the summaries (`bumpsim summarize`), figures (`bumpsim figure`),
+# recordings (`bumpsim record --cases`) and, for the incline, the tables (`bumpsim
+# incline-report`) of a group of experiments whose files are ready together.
+for _name, _job in GATHER_JOBS.items():
 
-
-rule summarize:
-    """All runs (or batches) of an experiment -> results/<experiment>/summary.nc."""
-    input:
-        lambda wc: runs(wc.experiment) + batches(wc.experiment),
-    output:
-        f"{RES}/{{experiment}}/summary.nc",
-    params:
-        k=C["mixed"]["collision_index"],
-        cli=BUMPSIM,
-    log:
-        f"{LOG}/summarize/{{experiment}}.log",
-    benchmark:
-        f"{BENCH}/summarize/{{experiment}}.tsv"
-    conda:
-        ENV
-    shell:
-        "{params.cli} summarize {input} -o {output} --collision-index {params.k} > {log} 2>&1"
+    rule:
+        name:
+            _name
+        input:
+            _job["inputs"],
+        output:
+            *_job["unnamed"],
+            **_job["named"],
+        params:
+            command=_job["command"],
+        log:
+            _job["log"],
+        benchmark:
+            _job["bench"]
+        localrule: True
+        conda:
+            ENV
+        shell:
+            "{params.command} > {log} 2>&1"

@@ -65,6 +65,16 @@ properties:
   comparison: {type: boolean, default: true}
   benchmarks: {type: boolean, default: true}
   scene: {$ref: "#/definitions/overrides", default: {}}
+  jobs:
+    description: "at most this many jobs (processes) share the batches of a sweep experiment; fewer jobs, less start-up, but one core per job (docs/workflow.md)"
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      gap_sweep: {type: integer, minimum: 1, default: 1}
+      conventions: {type: integer, minimum: 1, default: 2}
+      mixed: {type: integer, minimum: 1, default: 4}
+      incline: {type: integer, minimum: 1, default: 2}
 
   validation:
     type: object
