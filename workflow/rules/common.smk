@@ -507,7 +507,7 @@ def _deal(exp) -> list:
 
 
 def _sim_jobs() -> dict:
-    """rule name -> {runs: [experiments], batches: [(experiment, case)], log, bench}."""
+    """job (rule) name -> {runs: [experiments], batches: [(experiment, case)], log, bench}."""
     jobs = {}
     for group, exps in RUN_GROUPS.items():
         exps = [e for e in exps if ENABLED.get(e) and run_cases(e)]
@@ -547,7 +547,7 @@ def run_files(exp) -> list:
 
 
 def _gather_jobs() -> dict:
-    """rule name -> {experiments, inputs, outputs (unnamed, named), command, log, bench}."""
+    """job (rule) name -> {experiments, inputs, outputs (unnamed, named), command, log, bench}."""
     jobs = {}
     for group, exps in GATHER_GROUPS.items():
         exps = [e for e in exps if ENABLED.get(e)]
