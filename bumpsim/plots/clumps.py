@@ -1,7 +1,7 @@
 """Clump figures: Figs. 21–23 (A1A2, A1B2, B1B2, C1B2; rotation restricted, then free)."""
 from __future__ import annotations
 
-from .common import figure, plt, scene_of, split
+from .common import figure, load, plt, scene_of, split
 
 
 def clump_label(ds) -> tuple[str, str]:
@@ -76,11 +76,9 @@ def fig_clumps_geometry(inputs):
     import numpy as np
 
     from .. import clumps
-    from ..result import open_result
 
     radius, base_r = 0.3, 0.05
-    for path in inputs[:1]:
-        ds = open_result(path)
+    for _, ds in load(inputs[:1]):
         radius = float(ds.attrs.get("body_radius", radius))
         base_r = float(ds["base_r"].values[0])
     fig, axes = plt.subplots(1, 4, figsize=(13, 3.6), gridspec_kw={"width_ratios": [1, 1, 1, 2]})

@@ -26,11 +26,27 @@ def figure(name: str, description: str):
     return deco
 
 
+#: (resolved path, mtime, size) -> Dataset: the files read so far in this process
+_LOADED: dict = {}
+
+
 def load(paths):
-    """Open result/summary files fully into memory: list of ``(path, Dataset)``."""
+    """Open result/summary files fully into memory: list of ``(path, Dataset)``. A process
+    that draws several figures from the same files (``bumpsim figure a,b,c``, the workflow's
+    gather jobs) reads each file once: the Datasets are cached by path, modification time and
+    size (a rewritten file is read again), and figure functions must not modify them."""
     from ..result import open_result
 
-    return [(Path(p), open_result(p)) for p in paths]
+    out = []
+    for p in paths:
+        if not Path(p).is_file():
+            raise ValueError(f"{p}: no such file")
+        st = Path(p).stat()
+        key = (str(Path(p).resolve()), st.st_mtime_ns, st.st_size)
+        if key not in _LOADED:
+            _LOADED[key] = open_result(p)
+        out.append((Path(p), _LOADED[key]))
+    return out
 
 
 def split(paths):
