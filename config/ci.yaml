@@ -13,7 +13,8 @@ gap_sweep:
   gap_ratio: [0.0, 1.0]
 mixed:
   samples: 6
-  chunk: 3
+  chunk: 3               # 4 batches (2 per gap reading) ...
+jobs: {mixed: 2, incline: 2, conventions: 1}   # ... dealt to 2 jobs; 7 incline batches to 2
 conventions:
   v0: [0.5]
   damping: [0.1, 0.9]

@@ -25,6 +25,12 @@ benchmarks: true         # results/benchmarks.csv from every job's benchmark TSV
 # e.g. {solver.dt_safety: 0.005} for a finer DEM time step (default 0.01).
 scene: {}
 
+# Sweep experiments whose DEM runs end as soon as their rest trough is decided, at the trough's
+# static equilibrium (solver.end: trapped; docs/performance.md §4b: on every run of these three,
+# the same status and rest trough as the run to rest, |dS_stop| <= 1.4e-6 m, 46-63 % fewer
+# steps); [] runs every one to rest.
+end_trapped: [gap_sweep, mixed, conventions]
+
 # At most this many jobs (one process each) share the batches of a sweep experiment: a process
 # costs ~1 s before its first step, a job uses one core (docs/workflow.md, "Jobs").
 jobs:

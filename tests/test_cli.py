@@ -141,3 +141,29 @@ def test_record_cases(tmp_path, capsys):
     bad = f'{{"one": ["{a}"], "two": ["{tmp_path / "missing.nc"}"]}}'
     assert main(["record", "--cases", bad, "--outdir", str(tmp_path / "s")]) == 2
     assert "no such file" in capsys.readouterr().err and not (tmp_path / "s").exists()
+
+
+def test_chain_runs_commands_in_one_process(tmp_path, capsys):
+    """`bumpsim chain A :: B`: both commands, in order, with the result of running them apart;
+    a bad command line anywhere stops the chain before the first command writes anything."""
+    a, b, s = tmp_path / "a.nc", tmp_path / "b.nc", tmp_path / "s.nc"
+    assert main(["chain", "run", "-q", "-o", str(a), "--set", "contact.damping=0.9", "::",
+                 "run", "-q", "-o", str(b), "--set", "start.vx=0.3", "::",
+                 "summarize", "-q", str(a), str(b), "-o", str(s)]) == 0
+    alone = tmp_path / "alone.nc"
+    assert main(["run", "-q", "-o", str(alone), "--set", "start.vx=0.3"]) == 0
+    assert open_result(b).attrs["S_stop"] == open_result(alone).attrs["S_stop"]
+    assert open_result(s).sizes["run"] == 2
+    c = tmp_path / "c.nc"
+    with pytest.raises(SystemExit) as e:   # argparse: exit 2
+        main(["chain", "run", "-q", "-o", str(c), "::", "run", "--no-such-option"])
+    assert e.value.code == 2 and not c.exists()
+    capsys.readouterr()
+    assert main(["chain", "run", "-q", "-o", str(c), "::"]) == 2
+    assert "empty command" in capsys.readouterr().err and not c.exists()
+    # a failing command ends the chain with its exit code; the commands after it do not run
+    d = tmp_path / "d.nc"
+    assert main(["chain", "run", "-q", "-o", str(c), "--set", "contact.damping=7", "::",
+                 "run", "-q", "-o", str(d)]) == 2
+    assert "contact.damping" in capsys.readouterr().err
+    assert not c.exists() and not d.exists()

@@ -212,8 +212,7 @@ def test_ci_benchmarks_and_logs(ci_run):
 
     jobs = pd.read_csv(work / "results" / "benchmarks.csv")
     by_rule = pd.read_csv(work / "results" / "benchmarks_by_rule.csv")
-    assert {"simulate", "batch", "summarize", "figures", "compare", "record",
-            "work_precision"} <= set(jobs["rule"])
+    assert {"simulate", "batch", "gather", "compare", "work_precision"} == set(jobs["rule"])
     assert (jobs["s"] >= 0).all() and by_rule["jobs"].sum() == len(jobs)
     log = next((work / "results" / "logs" / "batch" / "mixed").glob("*.log")).read_text()
     assert "100%" in log  # the tqdm bar, one line per update
@@ -229,8 +228,31 @@ def test_ci_nothing_to_rerun_and_one_value_reruns_its_dependents(ci_run):
     r = snakemake("-n", "--directory", work, "--configfile", CI_CONFIG, changed)
     assert r.returncode == 0, r.stderr[-2000:]
     counts = job_counts(r.stdout + r.stderr)
-    assert counts == {"simulate_energy_budget": 1, "figures_energy_budget": 1, "compare": 1,
-                      "benchmarks": 1, "all": 1}
+    # the job of the trajectory experiments' runs, the one of their summaries and figures, and
+    # what reads those summaries (the incline tables beside the level-line law, the table)
+    assert counts == {"simulate_trajectories": 1, "gather_trajectories": 1, "gather_incline": 1,
+                      "compare": 1, "benchmarks": 1, "all": 1}
+
+
+def test_ci_job_plan(tmp_path):
+    """Every job of the CI configuration, and the batches dealt to at most jobs.<exp> of them:
+    each batch file made by exactly one job, the trapped end on the DEM sweeps only."""
+    r = snakemake("-n", "-p", "--directory", tmp_path, "--configfile", CI_CONFIG)
+    assert r.returncode == 0, r.stderr[-2000:]
+    text = r.stdout + r.stderr
+    counts = job_counts(text)
+    gathers = {f"gather_{g}" for g in ("trajectories", "extras", "gap_sweep", "conventions",
+                                       "mixed", "incline")}
+    assert set(counts) == ({"simulate_trajectories", "simulate_extras", "batch_gap_sweep_1",
+                            "batch_conventions_1", "batch_mixed_1", "batch_mixed_2",
+                            "batch_incline_1", "batch_incline_2", "work_precision", "compare",
+                            "benchmarks", "all"} | gathers), counts
+    made = re.findall(r"batch -o (results/\w+/batches/\S+\.nc)", text)
+    assert len(made) == len(set(made)) == 2 + 2 + 4 + 7   # gap, conventions, mixed, incline
+    for cmd in re.findall(r"chain (batch .*)", text):
+        for step in cmd.split(" :: "):
+            trapped = "solver.end=trapped" in step
+            assert trapped == ("solver.method=dem" in step and "/incline/" not in step), step
 
 
 def test_ci_report_builds(ci_run):

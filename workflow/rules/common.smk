@@ -51,7 +51,11 @@ def _grid(**columns) -> pd.DataFrame:
 
 
 def _overrides(section: str, fixed: dict) -> dict:
-    """Global scene overrides < the experiment's fixed settings < its `scene:` section."""
+    """Global scene overrides < the experiment's fixed settings < its `scene:` section. The DEM
+    runs of the experiments in `end_trapped` end as soon as their rest trough is decided
+    (`solver.end: trapped`, docs/performance.md §4b)."""
+    if section in config["end_trapped"] and fixed.get("solver.method") == "dem":
+        fixed = {**fixed, "solver.end": "trapped"}
     return {**config["scene"], **fixed, **config[section]["scene"]}
 
 

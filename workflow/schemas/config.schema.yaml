@@ -65,6 +65,12 @@ properties:
   comparison: {type: boolean, default: true}
   benchmarks: {type: boolean, default: true}
   scene: {$ref: "#/definitions/overrides", default: {}}
+  end_trapped:
+    description: "sweep experiments whose DEM runs end as soon as the rest trough is decided (solver.end: trapped, docs/performance.md §4b); [] = every run to rest"
+    type: array
+    uniqueItems: true
+    items: {enum: [gap_sweep, mixed, conventions]}
+    default: [gap_sweep, mixed, conventions]
   jobs:
     description: "at most this many jobs (processes) share the batches of a sweep experiment; fewer jobs, less start-up, but one core per job (docs/workflow.md)"
     type: object
