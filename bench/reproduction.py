@@ -34,13 +34,30 @@ from _common import ROOT, machine, md_table, write_json, write_text
 
 SNAKEMAKE = Path(sys.executable).parent / "snakemake"
 
+#: runs snakemake's CLI in this Python and writes its own CPU time (RUSAGE_SELF: scheduling,
+#: DAG, benchmark polling; not the jobs) to the file named by $BUMPSIM_SMK_RUSAGE at exit
+_SELF_TIMED = """
+import atexit, os, resource, sys
+def _w():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    with open(os.environ["BUMPSIM_SMK_RUSAGE"], "w") as f:
+        f.write(f"{r.ru_utime + r.ru_stime}")
+atexit.register(_w)
+sys.argv = ["snakemake"] + sys.argv[1:]
+from snakemake.cli import main
+sys.exit(main())
+"""
+
 
 def rule_of(tsv: Path, bench_root: Path) -> str:
-    """``benchmarks/simulate/validation.tsv`` -> ``simulate``; ``benchmarks/batch/mixed/x.tsv``
-    -> ``batch mixed`` (the batch jobs split by experiment, they dominate)."""
+    """``benchmarks/simulate/trajectories.tsv`` -> ``simulate``; ``benchmarks/batch/mixed/1.tsv``
+    -> ``batch mixed`` (the batch jobs split by experiment, they dominate);
+    ``benchmarks/gather/incline.tsv`` -> ``gather incline``."""
     parts = tsv.relative_to(bench_root).parts
     if parts[0] == "batch" and len(parts) > 2:
         return f"batch {parts[1]}"
+    if parts[0] == "gather" and len(parts) > 1:
+        return f"gather {Path(parts[1]).stem}"
     return parts[0]
 
 
@@ -66,8 +83,10 @@ def benchmarks(work: Path) -> dict:
 def run_snakemake(work: Path, cache: Path, extra=(), cores=2) -> dict:
     env = dict(os.environ, CI="true", NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT),
                PATH=f"{SNAKEMAKE.parent}{os.pathsep}{os.environ.get('PATH', '')}")
-    cmd = [str(SNAKEMAKE), "-s", str(ROOT / "Snakefile"), "--directory", str(work),
-           f"-j{cores}", "--quiet", "all", *extra]
+    own = work.parent / "snakemake_rusage.txt"
+    env["BUMPSIM_SMK_RUSAGE"] = str(own)
+    cmd = [sys.executable, "-c", _SELF_TIMED, "-s", str(ROOT / "Snakefile"), "--directory",
+           str(work), f"-j{cores}", "--quiet", "all", *extra]
     load0 = os.getloadavg()[0]
     ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
@@ -78,9 +97,11 @@ def run_snakemake(work: Path, cache: Path, extra=(), cores=2) -> dict:
         raise RuntimeError(f"snakemake failed ({p.returncode}):\n{p.stderr[-3000:]}"
                            f"\n{p.stdout[-3000:]}")
     b = benchmarks(work)
+    total = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
+    smk = float(own.read_text())
     return {"wall_s": wall, "load_before": load0, "load_after": os.getloadavg()[0],
-            "cpu_total_s": (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime),
-            "jobs": len(b["jobs"]), "jobs_cpu_s": sum(j["cpu_s"] for j in b["jobs"]),
+            "cpu_total_s": total, "snakemake_cpu_s": smk, "jobs_cpu_s": total - smk,
+            "jobs": len(b["jobs"]), "jobs_tsv_cpu_s": sum(j["cpu_s"] for j in b["jobs"]),
             "rules": b["rules"], "job_list": b["jobs"]}
 
 
@@ -94,13 +115,18 @@ def markdown(res, meta) -> str:
     for r in res["runs"]:
         rows.append((r["kind"], f"{r['wall_s']:.1f}", f"{r['load_before']:.1f} → "
                      f"{r['load_after']:.1f}", r["jobs"], f"{r['jobs_cpu_s']:.1f}",
-                     f"{r['cpu_total_s']:.1f}", f"{r['cpu_total_s'] - r['jobs_cpu_s']:.1f}"))
+                     f"{r['jobs_tsv_cpu_s']:.1f}", f"{r['cpu_total_s']:.1f}",
+                     f"{r['snakemake_cpu_s']:.1f}"))
     lines.append(md_table(["run", "wall (s)", "load avg.", "jobs", "CPU of the jobs (s)",
-                           "CPU in all (s)", "snakemake itself (s)"], rows))
-    lines.append("\nCPU of the jobs: the sum of the `cpu_time` column of the jobs' benchmark "
-                 "TSVs; CPU in all: user + system time of snakemake and every process it "
-                 "started. On two idle cores the wall time is bounded below by about half the "
-                 "CPU in all.\n")
+                           "of it in the TSVs (s)", "CPU in all (s)", "snakemake itself (s)"],
+                          rows))
+    lines.append("\nCPU in all: user + system time of snakemake and every process it started "
+                 "(`getrusage`); snakemake itself: its own process (scheduling, DAG, benchmark "
+                 "polling); CPU of the jobs: the difference. The benchmark TSVs' `cpu_time` "
+                 "(per rule below) is snakemake's last sample of a job's processes — every 0.5 s "
+                 "for a job's first 15 s, then every 30 s — so it misses the end of long jobs. "
+                 "On two idle cores the wall time is bounded below by about half the CPU in "
+                 "all.\n")
     names = sorted({k for r in res["runs"] for k in r["rules"]},
                    key=lambda k: -max(r["rules"].get(k, {}).get("cpu_s", 0) for r in res["runs"]))
     hdr = ["rule"] + [f"{r['kind']}: jobs / wall / CPU (s)" for r in res["runs"]]
