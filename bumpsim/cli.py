@@ -10,6 +10,7 @@ import sys
 from .errors import SceneError
 
 EXIT_BAD_INPUT = 2
+_IMPORTED = __import__("time").perf_counter()
 
 
 def _parse_cases(text: str) -> dict:
@@ -399,6 +400,9 @@ def build_parser() -> argparse.ArgumentParser:
     ch = sub.add_parser("chain", help=f"several bumpsim commands in one process: CMD ARGS "
                                       f"{CHAIN_SEP} CMD ARGS ... (run in order; stops at the "
                                       "first that fails)")
+    ch.add_argument("--benchmark", metavar="TSV", default=None,
+                    help="write this process's wall time, CPU time and peak memory here at the "
+                         "end (the columns of a Snakemake benchmark file)")
     ch.add_argument("commands", nargs=argparse.REMAINDER,
                     help=f"bumpsim command lines separated by {CHAIN_SEP!r}")
     ch.set_defaults(func=_cmd_chain)
@@ -432,7 +436,43 @@ def _cmd_chain(args) -> int:
         rc = _dispatch(a)
         if rc:
             return rc
+    if args.benchmark:
+        _write_benchmark(args.benchmark)
     return 0
+
+
+def _process_seconds() -> float:
+    """Wall time since this process started (Linux: /proc; elsewhere since bumpsim.cli was
+    imported)."""
+    import os
+    import time
+
+    try:
+        with open("/proc/self/stat") as f:
+            start = float(f.read().rsplit(")", 1)[1].split()[19]) / os.sysconf("SC_CLK_TCK")
+        with open("/proc/uptime") as f:
+            return float(f.read().split()[0]) - start
+    except (OSError, ValueError, IndexError):
+        return time.perf_counter() - _IMPORTED
+
+
+def _write_benchmark(path) -> None:
+    """This process's own wall time, CPU time (user + system, all threads) and peak memory as a
+    one-row TSV with the columns of a Snakemake ``benchmark:`` file (s, h:m:s, max_rss in MiB,
+    cpu_time in s; ``bumpsim benchmarks`` reads it): measured by the process itself, so exact
+    and free, where Snakemake samples the job's processes from outside."""
+    import resource
+
+    from .result import atomic_output
+
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    s = _process_seconds()
+    hms = f"{int(s // 3600)}:{int(s % 3600 // 60):02d}:{int(s % 60):02d}"
+    rss = r.ru_maxrss / 1024.0 if sys.platform != "darwin" else r.ru_maxrss / 2.0 ** 20
+    with atomic_output(path) as tmp, open(tmp, "w") as f:
+        f.write("s\th:m:s\tmax_rss\tcpu_time\tuser\tsystem\n")
+        f.write(f"{s:.4f}\t{hms}\t{rss:.2f}\t{r.ru_utime + r.ru_stime:.4f}\t"
+                f"{r.ru_utime:.4f}\t{r.ru_stime:.4f}\n")
 
 
 def _dispatch(args) -> int:

@@ -150,6 +150,13 @@ def test_chain_runs_commands_in_one_process(tmp_path, capsys):
     assert main(["chain", "run", "-q", "-o", str(a), "--set", "contact.damping=0.9", "::",
                  "run", "-q", "-o", str(b), "--set", "start.vx=0.3", "::",
                  "summarize", "-q", str(a), str(b), "-o", str(s)]) == 0
+    # --benchmark: the process's own wall time, CPU time and peak memory (Snakemake's columns)
+    tsv = tmp_path / "bench" / "b.tsv"
+    assert main(["chain", "--benchmark", str(tsv), "restitution", "0.5"]) == 0
+    head, row = tsv.read_text().splitlines()
+    vals = dict(zip(head.split("\t"), row.split("\t")))
+    assert {"s", "h:m:s", "max_rss", "cpu_time"} <= set(vals)
+    assert float(vals["s"]) > 0 and float(vals["cpu_time"]) > 0 and float(vals["max_rss"]) > 10
     alone = tmp_path / "alone.nc"
     assert main(["run", "-q", "-o", str(alone), "--set", "start.vx=0.3"]) == 0
     assert open_result(b).attrs["S_stop"] == open_result(alone).attrs["S_stop"]

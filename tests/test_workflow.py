@@ -214,6 +214,9 @@ def test_ci_benchmarks_and_logs(ci_run):
     by_rule = pd.read_csv(work / "results" / "benchmarks_by_rule.csv")
     assert {"simulate", "batch", "gather", "compare", "work_precision"} == set(jobs["rule"])
     assert (jobs["s"] >= 0).all() and by_rule["jobs"].sum() == len(jobs)
+    # every job's CPU time is there, measured by the job's process itself (chain --benchmark)
+    # or, for the work-precision script, sampled by snakemake
+    assert (jobs["cpu_time"] > 0).all() and (jobs["max_rss"] > 10).all(), jobs
     log = next((work / "results" / "logs" / "batch" / "mixed").glob("*.log")).read_text()
     assert "100%" in log  # the tqdm bar, one line per update
 

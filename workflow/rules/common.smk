@@ -480,9 +480,12 @@ GATHER_GROUPS = {"trajectories": ["validation", "damping", "energy_loss", "energ
                  "conventions": ["conventions"], "mixed": ["mixed"], "incline": ["incline"]}
 
 
-def _chain(steps) -> str:
-    """One bumpsim process running the given command lines in order (`bumpsim chain`)."""
-    return f"{BUMPSIM} chain " + " :: ".join(steps)
+def _chain(steps, bench) -> str:
+    """One bumpsim process running the given command lines in order (`bumpsim chain`), writing
+    its own wall time, CPU time and peak memory to `bench` (a TSV with the columns of a
+    Snakemake benchmark file: measured by the process itself, exact and free, where the
+    `benchmark:` directive samples the job from outside twice a second)."""
+    return f"{BUMPSIM} chain --benchmark {bench} " + " :: ".join(steps)
 
 
 def _batch_size(exp, case) -> int:
@@ -542,7 +545,7 @@ def sim_inputs(job) -> list:
 def sim_command(job) -> str:
     steps = [f"run --cases {cases_arg(e)} --outdir {RES}/{e}/runs" for e in job["runs"]]
     steps += [f"batch -o {RES}/{e}/batches/{c}.nc {batch_args(e, c)}" for e, c in job["batches"]]
-    return _chain(steps)
+    return _chain(steps, job["bench"])
 
 
 def run_files(exp) -> list:
@@ -582,10 +585,11 @@ def _gather_jobs() -> dict:
             unnamed += [f"{RES}/recordings/{n}.rrd" for n in recs]
             inputs += [f for fs in recs.values() for f in fs]
         own = set(unnamed) | {str(v) for v in named.values()}
+        bench = f"{BENCH}/gather/{group}.tsv"
         jobs[f"gather_{group}"] = {
             "experiments": exps, "inputs": sorted(set(inputs) - own), "unnamed": unnamed,
-            "named": named, "command": ("CI=true " if recs else "") + _chain(steps),
-            "log": f"{LOG}/gather/{group}.log", "bench": f"{BENCH}/gather/{group}.tsv"}
+            "named": named, "command": ("CI=true " if recs else "") + _chain(steps, bench),
+            "log": f"{LOG}/gather/{group}.log", "bench": bench}
     return jobs
 
 

@@ -10,17 +10,17 @@ rule compare:
         md=f"{RES}/paper_comparison.md",
         csv=report(f"{RES}/paper_comparison.csv", caption="../report/comparison.rst",
                    category="Paper comparison"),
+        bench=f"{BENCH}/compare/paper_comparison.tsv",
     params:
         inputs=lambda wc, input: " ".join(f"--input {k}={v}" for k, v in input.items()),
         cli=BUMPSIM,
     log:
         f"{LOG}/compare/paper_comparison.log",
-    benchmark:
-        f"{BENCH}/compare/paper_comparison.tsv"
     conda:
         ENV
     shell:
-        "{params.cli} compare {params.inputs} -o {output.md} --csv {output.csv} > {log} 2>&1"
+        "{params.cli} chain --benchmark {output.bench} compare {params.inputs} -o {output.md} "
+        "--csv {output.csv} > {log} 2>&1"
 
 
 rule work_precision:

@@ -2,7 +2,8 @@
 # make run and batch files, and gather jobs that turn them into summaries, figures and
 # recordings. Each job is one `bumpsim chain` process: one interpreter start, one set of imports
 # and numba cache loads for all its commands (issue 11: a process costs ~1-1.5 s before its
-# first step, more than most runs).
+# first step, more than most runs). The process writes its own benchmark TSV (`chain
+# --benchmark`, an output of the job) instead of snakemake's `benchmark:` polling.
 
 
 # rule simulate_<group> (the single runs of a group of experiments: `bumpsim run --cases` per
@@ -18,12 +19,11 @@ for _name, _job in SIM_JOBS.items():
             sim_inputs(_job),
         output:
             sim_outputs(_job),
+            bench=_job["bench"],
         params:
             command=sim_command(_job),
         log:
             _job["log"],
-        benchmark:
-            _job["bench"]
         conda:
             ENV
         shell:
@@ -43,12 +43,11 @@ for _name, _job in GATHER_JOBS.items():
         output:
             *_job["unnamed"],
             **_job["named"],
+            bench=_job["bench"],
         params:
             command=_job["command"],
         log:
             _job["log"],
-        benchmark:
-            _job["bench"]
         localrule: True
         conda:
             ENV
