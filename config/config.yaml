@@ -18,6 +18,8 @@ experiments:
   work_precision: true   # SPEC §7: error vs wall time of the solvers (bench/work_precision.py, ~20 s)
   incline: true          # SPEC §9 / issue 12: slopes, regimes, friction law, phase diagram
 recordings: auto         # rerun .rrd per trajectory case; auto = on when `bumpsim record` exists
+compile: auto            # first jobs: `bumpsim compile` of the kernels, two parts on the two cores
+                         # (auto = on when the installed bumpsim has it)
 comparison: true         # results/paper_comparison.md + .csv (needs the experiments it reads)
 benchmarks: true         # results/benchmarks.csv from every job's benchmark TSV
 

@@ -333,17 +333,22 @@ def _switch(value, available: bool, what: str) -> bool:
     return bool(value)
 
 
-def _record_available() -> bool:
-    """Does the installed bumpsim have the `record` module? (checked without importing it)"""
+def _module_available(name: str) -> bool:
+    """Does the installed bumpsim have module `name`? (checked without importing it)"""
     spec = find_spec("bumpsim")
     return bool(spec and spec.submodule_search_locations and any(
-        (Path(p) / "record.py").exists() for p in spec.submodule_search_locations))
+        (Path(p) / f"{name}.py").exists() for p in spec.submodule_search_locations))
 
 
 ENABLED = {exp: bool(on) for exp, on in C["experiments"].items() if exp != "clumps"}
 ENABLED["clumps"] = _switch(C["experiments"]["clumps"], bool(SCENE_FILES["clumps"]),
                             f"experiments.clumps (no scene files match {CLUMP_GLOB!r})")
-RECORD = _switch(C["recordings"], _record_available(), "recordings (bumpsim record)")
+RECORD = _switch(C["recordings"], _module_available("record"), "recordings (bumpsim record)")
+COMPILE = _switch(C["compile"], _module_available("precompile"), "compile (bumpsim compile)")
+#: compile job -> kernels (`bumpsim compile --kernels`): the two cores compile different kernels
+#: (cold JIT CPU, bench/results/compile_cost.md: disc 16.7 + body 14.5 s, event 18.9 + paper
+#: 3.7 s), where several jobs started together each compiled the same ones
+COMPILE_PARTS = {"dem": "disc,body", "rigid": "event,paper"} if COMPILE else {}
 RECORDED = [e for e in C["recording"]["experiments"] if ENABLED.get(e) and CASES.get(e)]
 if RECORD and ENABLED.get("incline") and EXTRA_RUNS["incline"]:
     RECORDED.append("incline")
@@ -597,9 +602,16 @@ SIM_JOBS = _sim_jobs()
 GATHER_JOBS = _gather_jobs()
 
 
+def compiled() -> list:
+    """The compile jobs' outputs, inputs of every simulation job (`ancient`: they order the
+    jobs of one invocation; a recompile does not make the results out of date)."""
+    return [ancient(f"{RES}/compiled/{p}.txt") for p in COMPILE_PARTS]
+
+
 def benchmark_files() -> list:
     """The benchmark TSV of every job `rule all` runs (inputs of rule benchmarks)."""
-    out = [j["bench"] for j in SIM_JOBS.values()] + [j["bench"] for j in GATHER_JOBS.values()]
+    out = [f"{BENCH}/compile/{p}.tsv" for p in COMPILE_PARTS]
+    out += [j["bench"] for j in SIM_JOBS.values()] + [j["bench"] for j in GATHER_JOBS.values()]
     if C["comparison"]:
         out.append(f"{BENCH}/compare/paper_comparison.tsv")
     if ENABLED.get("work_precision"):

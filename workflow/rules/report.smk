@@ -28,6 +28,7 @@ rule work_precision:
     steps of config `work_precision` (bench/work_precision.py; its Markdown table beside the
     NetCDF). Config switch experiments.work_precision."""
     input:
+        compiled(),
         script=str(REPO / "bench" / "work_precision.py"),
     output:
         nc=WORK_PRECISION["nc"],

@@ -10,6 +10,30 @@
 # experiment) and batch_<experiment>_<k> (sweeps of cheap runs, `bumpsim batch`, several
 # batches dealt to at most `jobs.<experiment>` jobs). Any run or batch file, or
 # `snakemake --forcerun simulate_trajectories`, reruns its job.
+# rule compile_<part>: the numba kernels of one part compiled into the cache before the
+# simulation jobs start (`bumpsim compile --kernels`, when the installed bumpsim has it; config
+# `compile`): the two parts on the two cores, cheap when the cache is warm.
+for _part, _kernels in COMPILE_PARTS.items():
+
+    rule:
+        name:
+            f"compile_{_part}"
+        output:
+            done=f"{RES}/compiled/{_part}.txt",
+            bench=f"{BENCH}/compile/{_part}.tsv",
+        params:
+            kernels=_kernels,
+            cli=BUMPSIM,
+        log:
+            f"{LOG}/compile/{_part}.log",
+        priority: 100
+        conda:
+            ENV
+        shell:
+            "{params.cli} chain --benchmark {output.bench} compile --kernels {params.kernels} "
+            "> {output.done} 2> {log}"
+
+
 for _name, _job in SIM_JOBS.items():
 
     rule:
@@ -17,6 +41,7 @@ for _name, _job in SIM_JOBS.items():
             _name
         input:
             sim_inputs(_job),
+            compiled(),
         output:
             sim_outputs(_job),
             bench=_job["bench"],

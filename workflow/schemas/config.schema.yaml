@@ -62,6 +62,7 @@ properties:
       work_precision: {type: boolean, default: true}
       incline: {type: boolean, default: true}
   recordings: {$ref: "#/definitions/switch", default: auto}
+  compile: {$ref: "#/definitions/switch", default: auto, description: "first jobs compile the numba kernels (bumpsim compile), two parts on two cores; auto = when the installed bumpsim has it"}
   comparison: {type: boolean, default: true}
   benchmarks: {type: boolean, default: true}
   scene: {$ref: "#/definitions/overrides", default: {}}
