@@ -457,22 +457,24 @@ def _process_seconds() -> float:
 
 
 def _write_benchmark(path) -> None:
-    """This process's own wall time, CPU time (user + system, all threads) and peak memory as a
-    one-row TSV with the columns of a Snakemake ``benchmark:`` file (s, h:m:s, max_rss in MiB,
-    cpu_time in s; ``bumpsim benchmarks`` reads it): measured by the process itself, so exact
-    and free, where Snakemake samples the job's processes from outside."""
+    """This process's own wall time, CPU time (user + system of all its threads and of the
+    child processes it waited for) and peak memory as a one-row TSV with the columns of a
+    Snakemake ``benchmark:`` file (s, h:m:s, max_rss in MiB, cpu_time in s; ``bumpsim
+    benchmarks`` reads it): measured by the process itself, so exact and free, where Snakemake
+    samples the job's processes from outside."""
     import resource
 
     from .result import atomic_output
 
-    r = resource.getrusage(resource.RUSAGE_SELF)
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)   # e.g. the AOT builds of compile
+    user, system = me.ru_utime + kids.ru_utime, me.ru_stime + kids.ru_stime
     s = _process_seconds()
     hms = f"{int(s // 3600)}:{int(s % 3600 // 60):02d}:{int(s % 60):02d}"
-    rss = r.ru_maxrss / 1024.0 if sys.platform != "darwin" else r.ru_maxrss / 2.0 ** 20
+    rss = max(me.ru_maxrss, kids.ru_maxrss) / (1024.0 if sys.platform != "darwin" else 2.0 ** 20)
     with atomic_output(path) as tmp, open(tmp, "w") as f:
         f.write("s\th:m:s\tmax_rss\tcpu_time\tuser\tsystem\n")
-        f.write(f"{s:.4f}\t{hms}\t{rss:.2f}\t{r.ru_utime + r.ru_stime:.4f}\t"
-                f"{r.ru_utime:.4f}\t{r.ru_stime:.4f}\n")
+        f.write(f"{s:.4f}\t{hms}\t{rss:.2f}\t{user + system:.4f}\t{user:.4f}\t{system:.4f}\n")
 
 
 def _dispatch(args) -> int:
