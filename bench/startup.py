@@ -16,7 +16,9 @@ The breakdown runs the same steps inside one fresh process per repeat and times 
 start + ``import bumpsim.cli``, the scene (schema validation), the first kernel call (numba cache
 load + dispatch + the run), the result and the NetCDF write (as each tree's ``bumpsim run``
 does them); ``python -X importtime`` gives the
-modules imported by ``import bumpsim.cli``.
+modules a whole ``bumpsim run`` imports. A tree that has ``bumpsim compile`` gets it run once
+first (its ahead-of-time modules, bumpsim/solvers/aot.py); ``--jit-too`` adds the same tree with
+them switched off (``BUMPSIM_AOT=0``: numba's JIT cache, as before).
 
 Writes ``bench/results/startup.json`` and ``startup.md``.
 """
@@ -66,26 +68,42 @@ print(json.dumps({"import_cli": t1 - t0, "load_scene": t2 - t1, "simulate": t3 -
 """
 
 
-def env_for(tree: Path) -> dict:
+#: label suffix of a tree run with its ahead-of-time modules switched off (numba's JIT cache)
+JIT_SUFFIX = " (JIT)"
+
+
+def env_for(tree: Path, name: str = "") -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = str(tree)
     env.pop("NUMBA_CACHE_DIR", None)
     env["CI"] = "true"
+    if name.endswith(JIT_SUFFIX):
+        env["BUMPSIM_AOT"] = "0"
     return env
 
 
-def run_cli(tree: Path, out: Path) -> float:
+def has_compile(tree: Path) -> bool:
+    return (tree / "bumpsim" / "precompile.py").is_file()
+
+
+def run_cli(tree: Path, out: Path, name: str = "") -> tuple[float, float]:
+    """Wall and CPU time (user + sys) of one ``bumpsim run`` process."""
+    import resource
+
     cmd = [str(BUMPSIM), "run", "-o", str(out), "-q"] + [f"--set={s}" for s in SETS]
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    subprocess.run(cmd, env=env_for(tree), check=True, cwd=tree)
-    return time.perf_counter() - t0
+    subprocess.run(cmd, env=env_for(tree, name), check=True, cwd=tree)
+    wall = time.perf_counter() - t0
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return wall, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
 
 
-def run_phases(tree: Path, out: Path) -> dict:
+def run_phases(tree: Path, out: Path, name: str = "") -> dict:
     code = f"SETS = {SETS!r}\nOUT = {str(out)!r}\n" + PHASES
     t0 = time.perf_counter()
-    p = subprocess.run([sys.executable, "-c", code], env=env_for(tree), check=True, cwd=tree,
-                       capture_output=True, text=True)
+    p = subprocess.run([sys.executable, "-c", code], env=env_for(tree, name), check=True,
+                       cwd=tree, capture_output=True, text=True)
     wall = time.perf_counter() - t0
     d = json.loads(p.stdout.strip().splitlines()[-1])
     d["process_wall"] = wall
@@ -93,10 +111,12 @@ def run_phases(tree: Path, out: Path) -> dict:
     return d
 
 
-def import_profile(tree: Path, top=15) -> list:
-    """The slowest top-level packages imported by ``import bumpsim.cli`` (cumulative µs)."""
-    p = subprocess.run([sys.executable, "-X", "importtime", "-c", "import bumpsim.cli"],
-                       env=env_for(tree), cwd=tree, capture_output=True, text=True, check=True)
+def import_profile(tree: Path, out: Path, name: str = "", top=15) -> list:
+    """The slowest top-level packages a whole ``bumpsim run`` imports (cumulative µs)."""
+    cmd = [sys.executable, "-X", "importtime", "-m", "bumpsim.cli", "run", "-q", "-o",
+           str(out)] + [f"--set={s}" for s in SETS]
+    p = subprocess.run(cmd, env=env_for(tree, name), cwd=tree, capture_output=True, text=True,
+                       check=True)
     rows = []
     for line in p.stderr.splitlines():
         if not line.startswith("import time:") or "|" not in line:
@@ -110,17 +130,22 @@ def import_profile(tree: Path, top=15) -> list:
 
 
 def measure(trees: dict, repeats: int) -> dict:
-    res = {name: {"cli": [], "phases": []} for name in trees}
+    res = {name: {"cli": [], "cli_cpu": [], "phases": []} for name in trees}
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "out.nc"
-        for tree in trees.values():          # warm-up: fill the numba cache of each tree
-            run_cli(tree, out)
+        for name, tree in trees.items():     # warm-up: fill the numba cache of each tree
+            if has_compile(tree):            # and build its AOT modules (bumpsim compile)
+                subprocess.run([str(BUMPSIM), "compile", "-q"], env=env_for(tree, name),
+                               check=True, cwd=tree)
+            run_cli(tree, out, name)
         for i in range(repeats):
             for name, tree in trees.items():
-                res[name]["cli"].append(run_cli(tree, out))
-                res[name]["phases"].append(run_phases(tree, out))
+                wall, cpu = run_cli(tree, out, name)
+                res[name]["cli"].append(wall)
+                res[name]["cli_cpu"].append(cpu)
+                res[name]["phases"].append(run_phases(tree, out, name))
         for name, tree in trees.items():
-            res[name]["imports"] = import_profile(tree)
+            res[name]["imports"] = import_profile(tree, out, name)
     return res
 
 
@@ -132,9 +157,13 @@ def markdown(res, meta, load_end, repeats) -> str:
              + " ".join(f"--set {s}" for s in SETS) + "` (the LAMMPS comparison scene).\n"]
     rows = []
     for name, r in res.items():
-        c = np.array(r["cli"])
-        rows.append((name, f"{np.median(c):.3f}", f"{c.min():.3f}", f"{c.max():.3f}"))
-    lines.append(md_table(["tree", "`bumpsim run` wall, median (s)", "min", "max"], rows))
+        c, u = np.array(r["cli"]), np.array(r["cli_cpu"])
+        rows.append((name, f"{np.median(c):.3f}", f"{c.min():.3f}", f"{c.max():.3f}",
+                     f"{np.median(u):.3f}", f"{u.min():.3f}"))
+    lines.append(md_table(["tree", "`bumpsim run` wall, median (s)", "min", "max",
+                           "CPU (user + sys), median (s)", "min"], rows))
+    lines.append("\nOn a shared machine the CPU time is the steadier figure (a process "
+                 "waiting for a core adds wall time, not CPU time).\n")
     keys = ["interpreter_and_exit", "import_cli", "load_scene", "simulate", "kernel",
             "result", "write", "process_wall"]
     lines.append("\n## Where the time goes (one fresh process per repeat, medians, s)\n")
@@ -146,7 +175,7 @@ def markdown(res, meta, load_end, repeats) -> str:
                  "the result (before: an xarray Dataset, which imports xarray and pandas; "
                  "after: plain arrays), `write` writes the NetCDF file.\n")
     for name, r in res.items():
-        lines.append(f"\n## `import bumpsim.cli` ({name}): slowest top-level imports\n")
+        lines.append(f"\n## `bumpsim run` ({name}): slowest top-level imports\n")
         lines.append(md_table(["module", "cumulative (ms)"],
                               [(m, f"{us / 1000:.0f}") for m, us in r["imports"]]))
     return "\n".join(lines)
@@ -159,6 +188,9 @@ def main(argv=None):
                         "(repeatable)")
     p.add_argument("--repeats", type=int, default=15)
     p.add_argument("--name", default="after", help="label of this tree (default: after)")
+    p.add_argument("--jit-too", action="store_true",
+                   help="also this tree with its AOT modules off (BUMPSIM_AOT=0: numba's JIT "
+                        "cache), as '<name> (JIT)'")
     a = p.parse_args(argv)
     meta = machine()
     trees = {}
@@ -166,14 +198,17 @@ def main(argv=None):
         name, _, path = str(item).rpartition("=")
         trees[name or "before"] = Path(path).resolve()
     trees[a.name] = ROOT
+    if a.jit_too:
+        trees[a.name + JIT_SUFFIX] = ROOT
     res = measure(trees, a.repeats)
     load_end = os.getloadavg()[0]
     out = {"machine": meta, "load_end": load_end, "scene_sets": SETS, "repeats": a.repeats,
            "trees": {k: str(v) for k, v in trees.items()}, "results": res,
-           "medians": {k: float(np.median(v["cli"])) for k, v in res.items()}}
+           "medians": {k: float(np.median(v["cli"])) for k, v in res.items()},
+           "cpu_medians": {k: float(np.median(v["cli_cpu"])) for k, v in res.items()}}
     write_json(out, "startup.json")
     write_text(markdown(res, meta, load_end, a.repeats), "startup.md")
-    print(json.dumps(out["medians"]))
+    print(json.dumps({"wall": out["medians"], "cpu": out["cpu_medians"]}))
 
 
 if __name__ == "__main__":

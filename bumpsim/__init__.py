@@ -25,17 +25,10 @@ __version__ = "0.1.0"
 _KERNEL_CONSTANT_MODULES = ("trajectory.py",)
 
 
-def _set_numba_cache_dir() -> None:
-    """Key numba's on-disk cache on a hash of every kernel source file.
-
-    numba's ``cache=True`` does not notice when a jitted callee in *another* module changes
-    (STACK.md); hashing every kernel source (any module that uses ``numba.njit``, plus
-    :data:`_KERNEL_CONSTANT_MODULES`) into the cache directory name makes any kernel edit start
-    a fresh cache. A user-set ``NUMBA_CACHE_DIR`` is respected (and then this guard is off).
-    Must run before numba is imported.
-    """
-    if "NUMBA_CACHE_DIR" in os.environ:
-        return
+def kernel_source_digest() -> str:
+    """SHA-256 of every kernel source file (any module of the package, subpackages included,
+    that uses ``numba.njit``, plus :data:`_KERNEL_CONSTANT_MODULES`): the key of numba's cache
+    folder (below) and of the ahead-of-time compiled kernels (``bumpsim.solvers.aot``)."""
     here = Path(__file__).parent
     digest = hashlib.sha256()
     # every module of the package *and its subpackages* (bumpsim/solvers/...): a glob of the
@@ -48,8 +41,22 @@ def _set_numba_cache_dir() -> None:
         if b"numba.njit" in text or rel in _KERNEL_CONSTANT_MODULES:
             digest.update(rel.encode())
             digest.update(text)
+    return digest.hexdigest()
+
+
+def _set_numba_cache_dir() -> None:
+    """Key numba's on-disk cache on a hash of every kernel source file.
+
+    numba's ``cache=True`` does not notice when a jitted callee in *another* module changes
+    (STACK.md); hashing every kernel source (any module that uses ``numba.njit``, plus
+    :data:`_KERNEL_CONSTANT_MODULES`) into the cache directory name makes any kernel edit start
+    a fresh cache. A user-set ``NUMBA_CACHE_DIR`` is respected (and then this guard is off).
+    Must run before numba is imported.
+    """
+    if "NUMBA_CACHE_DIR" in os.environ:
+        return
     base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "bumpsim" / "numba"
-    os.environ["NUMBA_CACHE_DIR"] = str(base / digest.hexdigest()[:16])
+    os.environ["NUMBA_CACHE_DIR"] = str(base / kernel_source_digest()[:16])
 
 
 _set_numba_cache_dir()

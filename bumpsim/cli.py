@@ -112,6 +112,29 @@ def _cmd_restitution(args) -> int:
     return 0
 
 
+def _cmd_compile(args) -> int:
+    from .precompile import compile_kernels
+    from .solvers.kernels import KERNELS
+
+    names = [n.strip() for n in (args.kernels or ",".join(KERNELS)).split(",") if n.strip()]
+    unknown = [n for n in names if n not in KERNELS]
+    if unknown or not names:
+        raise ValueError(f"--kernels {args.kernels!r}: expected names among "
+                         f"{', '.join(KERNELS)} (comma-separated)")
+
+    def progress(name, r):
+        if r["error"]:
+            print(f"bumpsim: warning: kernel {name}: no AOT module ({r['error']}); numba's JIT "
+                  "cache is used", file=sys.stderr)
+        if not args.quiet:
+            how = (f"AOT module, {r['jit_calls']} warm-up call(s) through the JIT" if r["aot"]
+                   else "numba's JIT cache")
+            print(f"kernel {name}: {how}, {r['seconds']:.2f} s")
+
+    compile_kernels(names, use_aot=not args.jit, progress=progress)
+    return 0
+
+
 def _load_results(files) -> dict:
     """Result files -> {series name (file stem, made unique): Dataset}, each checked."""
     from pathlib import Path
@@ -377,6 +400,17 @@ def build_parser() -> argparse.ArgumentParser:
                    help="m_c/m of the dashpot (1 for damping_mass body)")
     e.add_argument("--inverse", action="store_true", help="values are e; print β")
     e.set_defaults(func=_cmd_restitution)
+
+    k = sub.add_parser("compile", help="compile the kernels ahead of time (numba.pycc, into "
+                                       "numba's cache folder) and warm numba's JIT cache: "
+                                       "cheap when all is built")
+    k.add_argument("--kernels", default=None, metavar="NAME[,NAME...]",
+                   help="kernels to compile: disc, body, event, paper (default: all); one "
+                        "process per kernel compiles them in parallel")
+    k.add_argument("--jit", action="store_true",
+                   help="fill numba's JIT cache only (no ahead-of-time module)")
+    k.add_argument("-q", "--quiet", action="store_true")
+    k.set_defaults(func=_cmd_compile)
 
     c = sub.add_parser("record", help="write a rerun recording (.rrd) of one or more results "
                                       "(open it with `rerun FILE.rrd`)")

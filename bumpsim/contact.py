@@ -17,7 +17,6 @@ from __future__ import annotations
 import functools
 import math
 
-import numba
 import numpy as np
 
 LAW_HERTZ = 0
@@ -32,6 +31,17 @@ DASHPOT_CODES = {"full": DASHPOT_FULL, "no_tension": DASHPOT_NO_TENSION}
 STIFFNESS_CODES = {"tangent": STIFFNESS_TANGENT, "secant": STIFFNESS_SECANT}
 
 
+#: the contact sub-models the kernels compile in: plain functions, made ``@numba.njit(cache=True,
+#: inline="always")`` dispatchers on first access (PEP 562 ``__getattr__`` below), so that importing
+#: this module (``solvers.setup``, ``result``, the CLI) does not import numba (issue 11)
+_COMPILED_LAWS: dict = {}
+
+
+def _compiled_law(fn):
+    _COMPILED_LAWS[fn.__name__] = fn
+    return fn
+
+
 def hertz_coefficient(shear_modulus: float, poisson: float, r1: float, r2: float) -> float:
     """Hertz coefficient ``K`` (N/m^1.5) of ``F_e = K δ^{3/2}`` for two discs of one material.
 
@@ -44,7 +54,7 @@ def hertz_coefficient(shear_modulus: float, poisson: float, r1: float, r2: float
     return 4.0 / 3.0 * e_star * np.sqrt(r_star)
 
 
-@numba.njit(cache=True, inline="always")
+@_compiled_law
 def elastic_force(law, stiffness, overlap):
     """Elastic normal force ``F_e`` (N) for ``overlap`` δ > 0 (m).
 
@@ -55,7 +65,7 @@ def elastic_force(law, stiffness, overlap):
     return stiffness * overlap
 
 
-@numba.njit(cache=True, inline="always")
+@_compiled_law
 def dashpot_stiffness(law, stiffness_mode, stiffness, overlap):
     """Stiffness entering the dashpot (N/m): tangent ``dF_e/dδ`` or secant ``F_e/δ``."""
     if law == LAW_HERTZ:
@@ -65,7 +75,7 @@ def dashpot_stiffness(law, stiffness_mode, stiffness, overlap):
     return stiffness
 
 
-@numba.njit(cache=True, inline="always")
+@_compiled_law
 def strain_energy(law, stiffness, overlap):
     """Elastic strain energy ``E_s`` (J) stored at ``overlap`` δ (m): ``(2/5) K δ^{5/2}`` or
     ``½ k_n δ²``."""
@@ -74,7 +84,7 @@ def strain_energy(law, stiffness, overlap):
     return 0.5 * stiffness * overlap * overlap
 
 
-@numba.njit(cache=True, inline="always")
+@_compiled_law
 def dashpot_coefficient(law, stiffness_mode, stiffness, overlap, damping_factor):
     """Viscous coefficient ``c`` (N s/m) of ``F_d = c δ̇``: ``c = 2 β √(m_c k)`` (paper eq. 2).
 
@@ -216,7 +226,7 @@ def shear_coefficient(law: str, shear_modulus: float, poisson: float, r1, r2, st
     return shear_ratio(poisson) * stiffness * np.ones(np.broadcast(r1, r2).shape)
 
 
-@numba.njit(cache=True, inline="always")
+@_compiled_law
 def shear_stiffness(law, coef, overlap):
     """Tangential stiffness ``k_s`` (N/m) at ``overlap`` δ: ``coef √δ`` (Hertz–Mindlin, PFC's
     Hertz shear stiffness, :func:`shear_coefficient`) or ``coef`` (linear)."""
@@ -225,7 +235,7 @@ def shear_stiffness(law, coef, overlap):
     return coef
 
 
-@numba.njit(cache=True, inline="always")
+@_compiled_law
 def coulomb_spring(f_old, k_s, slip, f_limit):
     """Incremental shear spring with the Coulomb limit (SPEC §9.2, PFC's form).
 
@@ -240,3 +250,21 @@ def coulomb_spring(f_old, k_s, slip, f_limit):
         work = f_limit * (abs(f) - f_limit) / k_s if f_limit > 0.0 else 0.0
         return capped, True, work
     return f, False, 0.0
+
+
+# the names of the jitted sub-models resolve through __getattr__ (the plain functions leave the
+# module namespace; the dispatchers take their place on first access)
+for _name in _COMPILED_LAWS:
+    del globals()[_name]
+
+
+def __getattr__(name):
+    if name not in _COMPILED_LAWS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import numba
+
+    namespace = globals()
+    for law, fn in _COMPILED_LAWS.items():     # all at once: dashpot_coefficient calls another
+        if law not in namespace:
+            namespace[law] = numba.njit(cache=True, inline="always")(fn)
+    return namespace[name]

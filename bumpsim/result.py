@@ -81,8 +81,8 @@ VARIABLES = {
 
 
 def versions() -> dict:
-    """Software versions recorded in every result (xarray's and netCDF4's read from the
-    installed distributions, so that writing a result does not import xarray). Read once per
+    """Software versions recorded in every result (numba's, xarray's and netCDF4's read from
+    the installed distributions, so that writing a result imports none of them). Read once per
     process (``importlib.metadata`` parses the distributions' metadata: ~1.5 ms a call)."""
     return dict(_versions())
 
@@ -91,12 +91,10 @@ def versions() -> dict:
 def _versions() -> dict:
     from importlib.metadata import version
 
-    import numba
-
     from . import __version__
 
     return {"bumpsim_version": __version__, "numpy_version": np.__version__,
-            "numba_version": numba.__version__, "xarray_version": version("xarray"),
+            "numba_version": version("numba"), "xarray_version": version("xarray"),
             "netcdf4_version": version("netCDF4"), "python_version": platform.python_version()}
 
 

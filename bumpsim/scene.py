@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-import jsonschema
 import numpy as np
 import yaml
 
@@ -30,14 +29,19 @@ class _Loader(yaml.SafeLoader):
     """SafeLoader that also reads ``1e-5`` as a float (YAML 1.2), as users write it."""
 
 
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
-                    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-                    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
-                    |[-+]?\.(?:inf|Inf|INF)
-                    |\.(?:nan|NaN|NAN))$""", re.X),
-    list("-+0123456789."))
+#: the same loader on libyaml's parser (when PyYAML has it): for the package's own schema only
+#: (~10x faster to parse; user files keep the pure-Python parser and its error messages)
+_FastLoader = type("_FastLoader", (getattr(yaml, "CSafeLoader", yaml.SafeLoader),), {})
+
+for _cls in (_Loader, _FastLoader):
+    _cls.add_implicit_resolver(
+        "tag:yaml.org,2002:float",
+        re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+                        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+                        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+                        |[-+]?\.(?:inf|Inf|INF)
+                        |\.(?:nan|NaN|NAN))$""", re.X),
+        list("-+0123456789."))
 
 
 def yaml_load(text: str):
@@ -45,21 +49,49 @@ def yaml_load(text: str):
     return yaml.load(text, Loader=_Loader)
 
 
+def _schema_text() -> str:
+    return resources.files("bumpsim").joinpath("schemas/scene.schema.yaml").read_text()
+
+
 @functools.cache
 def _schema() -> dict:
-    """The scene schema, parsed once per process (the validator never modifies it)."""
-    text = resources.files("bumpsim").joinpath("schemas/scene.schema.yaml").read_text()
-    return yaml_load(text)
+    """The scene schema, parsed once per process (the validators never modify it)."""
+    return yaml.load(_schema_text(), Loader=_FastLoader)
 
 
-def _fill_defaults(instance, schema: dict) -> None:
-    """Fill the ``default`` of every missing property in place (a copy each), section by
-    section in schema order: the keys a scene gets, and their order in its YAML, are what the
-    schema lists. Runs before the validation (:func:`_validate`), which then sees the filled
-    scene."""
-    props = schema.get("properties")
-    if not isinstance(instance, dict) or props is None:
+# ---------------------------------------------------------------------------- validation
+# Defaults first (_fill_defaults), then two steps (issue 11: start-up): a valid scene is
+# accepted by jsonschema_rs (a compiled validator, ~4x cheaper to import than jsonschema); an
+# invalid one (or one jsonschema_rs cannot take, e.g. numpy scalars) goes to jsonschema, whose first error names the
+# key and the value (_error_message), exactly as before. Sound because the two implement the
+# same draft for the few keywords the schema uses (SCHEMA_KEYWORDS; tests/test_scene.py checks
+# them and that both reject what jsonschema rejects).
+
+#: the JSON-schema keywords the scene schema may use (tests/test_scene.py)
+SCHEMA_KEYWORDS = frozenset({
+    "$schema", "title", "description", "default", "type", "additionalProperties",
+    "properties", "enum", "const", "oneOf", "items", "minItems", "minLength", "minimum",
+    "maximum", "exclusiveMinimum", "exclusiveMaximum"})
+
+
+@functools.cache
+def _fast_validator():
+    """jsonschema_rs's validator of the scene schema, or None if it is not installed."""
+    try:
+        import jsonschema_rs
+    except ImportError:
+        return None
+    return jsonschema_rs.validator_for(_schema())
+
+
+def _fill_defaults(instance, schema) -> None:
+    """Insert the ``default`` of every missing property (a deep copy), recursively, in schema
+    order: the keys a scene gets, and their order in its YAML, are what the schema lists (what
+    the jsonschema validator extended to fill defaults did while validating, before issue 11;
+    tests/test_scene.py compares the two)."""
+    if not isinstance(instance, dict) or "properties" not in schema:
         return
+    props = schema["properties"]
     for name, sub in props.items():
         if "default" in sub and name not in instance:
             instance[name] = copy.deepcopy(sub["default"])
@@ -73,13 +105,40 @@ def _validate(config: dict) -> None:
     schema; the first error (by key path) as a :class:`SceneError`."""
     schema = _schema()
     _fill_defaults(config, schema)
-    errors = sorted(jsonschema.Draft202012Validator(schema).iter_errors(config),
+    fast = _fast_validator()
+    if fast is not None:
+        try:
+            if fast.is_valid(config):
+                return
+        except (ValueError, TypeError, OverflowError):   # a value JSON has no type for
+            pass
+    errors = sorted(_jsonschema_validator()(schema).iter_errors(config),
                     key=lambda e: (list(e.absolute_path), e.validator))
     if errors:
         raise SceneError(_error_message(errors[0]))
 
 
-def _error_message(err: jsonschema.ValidationError) -> str:
+def _sub_validator(sub: dict):
+    """A validator of one property's sub-schema (:class:`SceneSweep`): jsonschema_rs's, else
+    jsonschema's (both have ``is_valid``)."""
+    try:
+        import jsonschema_rs
+    except ImportError:
+        return _jsonschema_validator()(sub)
+    return jsonschema_rs.validator_for(sub)
+
+
+@functools.cache
+def _jsonschema_validator():
+    """jsonschema's Draft 2020-12 validator class (imported when first needed: an invalid
+    scene)."""
+    import jsonschema
+
+    return jsonschema.Draft202012Validator
+
+
+def _error_message(err) -> str:
+    """One line naming the key and the value of a ``jsonschema.ValidationError``."""
     key = ".".join(str(p) for p in err.absolute_path) or "<scene>"
     if err.validator == "additionalProperties":
         extra = sorted(set(err.instance) - set(err.schema.get("properties", {})))
@@ -348,9 +407,14 @@ class SceneSweep:
                 sub = sub.get("properties", {}).get(part)
                 if sub is None:
                     break
-            self._leaf[key] = None if sub is None else jsonschema.Draft202012Validator(sub)
+            self._leaf[key] = None if sub is None else _sub_validator(sub)
         v = self._leaf[key]
-        return v is not None and v.is_valid(value)
+        if v is None:
+            return False
+        try:
+            return v.is_valid(value)
+        except (ValueError, TypeError, OverflowError):   # jsonschema_rs: no JSON type for it
+            return False
 
     def load(self, case=()) -> Scene:
         """The scene of one case: ``[(key, value), ...]`` or ``"key=value"`` strings."""

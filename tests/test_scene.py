@@ -218,3 +218,91 @@ def test_scene_sweep_is_load_scene_per_case():
         with pytest.raises(SceneError) as got:
             loader.load([(key, value)])
         assert str(got.value) == str(want.value)
+
+
+# ------------------------------------- the two validation steps (bumpsim/scene.py, issue 11.2)
+def _keywords(schema, found):
+    if isinstance(schema, dict):
+        for key, value in schema.items():
+            found.add(key)
+            if key == "properties":
+                for sub in value.values():
+                    _keywords(sub, found)
+            elif key in ("items", "additionalProperties"):
+                _keywords(value, found)
+            elif key == "oneOf":
+                for sub in value:
+                    _keywords(sub, found)
+    return found
+
+
+def test_schema_uses_only_keywords_both_validators_agree_on():
+    """jsonschema_rs accepts, jsonschema explains: sound for these keywords (no `required`, no
+    conditionals, no references)."""
+    from bumpsim.scene import SCHEMA_KEYWORDS, _schema
+
+    used = _keywords(_schema(), set())
+    assert used <= SCHEMA_KEYWORDS, used - SCHEMA_KEYWORDS
+    assert not used & {"required", "if", "then", "else", "dependentRequired", "anyOf", "allOf",
+                       "not", "$ref", "minProperties", "dependentSchemas"}
+
+
+def test_schema_parsed_by_libyaml_equals_the_scene_loader():
+    from bumpsim.scene import _schema, _schema_text, yaml_load
+
+    assert _schema() == yaml_load(_schema_text())
+
+
+def _scene_files():
+    from pathlib import Path
+
+    from bumpsim.scene import yaml_load
+
+    root = Path(__file__).parents[1] / "config" / "scenes"
+    return [yaml_load(f.read_text()) for f in sorted(root.rglob("*.yaml"))]
+
+
+FAST_GOOD = GOOD + _scene_files() + [
+    {"solver": {"dt": 1e-5, "method": "event"}, "surface": {"slope": 3}},
+    {"surface": {"kind": "mixed", "count": 20.0}, "start": {"trough": 3, "settle": False}},
+    {"gravity": 0, "contact": {"law": "linear", "friction": 0.5}, "start": {"omega": 1}},
+]
+FAST_BAD = [
+    {"contact": {"damping": 1.5}}, {"body": {"radius": True}}, {"solver": {"dt": "x"}},
+    {"x": 1}, {"surface": {"count": 2.5}}, {"surface": {"gaps": [-1.0]}}, {"body": 5},
+    {"contact": {"law": "hooke"}}, {"surface": {"radii": [0.1]}}, {"surface": {"file": ""}},
+    {"surface": {"count": np.int64(3)}}, {"start": {"settle": 1}},
+]
+
+
+@pytest.mark.parametrize("cfg", FAST_GOOD)
+def test_fast_validator_accepts_and_fills_as_the_old_validator(cfg):
+    """A valid scene takes the jsonschema_rs step (no jsonschema) and gets the same config,
+    key order included, as the validator before issue 11."""
+    import copy
+
+    from bumpsim.scene import _fast_validator, _validate
+
+    fast, old = copy.deepcopy(cfg), copy.deepcopy(cfg)
+    assert list(_old_validator().iter_errors(old)) == []
+    _validate(fast)
+    assert _fast_validator() is not None and _fast_validator().is_valid(fast)
+    assert yaml.safe_dump(fast, sort_keys=False) == yaml.safe_dump(old, sort_keys=False)
+
+
+@pytest.mark.parametrize("cfg", FAST_BAD)
+def test_fast_validator_rejects_what_jsonschema_rejects(cfg):
+    """So the error always comes from jsonschema, naming key and value."""
+    import copy
+
+    from bumpsim.scene import _fast_validator, _fill_defaults, _schema
+
+    assert list(_old_validator().iter_errors(copy.deepcopy(cfg)))
+    filled = copy.deepcopy(cfg)
+    _fill_defaults(filled, _schema())
+    try:
+        assert not _fast_validator().is_valid(filled)
+    except ValueError:       # a value JSON has no type for (numpy scalar): jsonschema decides
+        pass
+    with pytest.raises(SceneError):
+        load_scene(cfg)

@@ -18,9 +18,7 @@ from ..contact import (DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES, hertz_coeffici
 from ..errors import SceneError
 from ..trajectory import (DEM_COLLISION_FIELDS, IMPACT_FIELDS, REST, SAMPLE_FIELDS,
                           STATUS_NAMES, TRAPPED, UNSTABLE, Trajectory)
-from . import setup
-from .dem_body import run_clump
-from .dem_disc import run_disc
+from . import kernels, setup
 from .profile import crest_points, profile_floor, reach_ranges
 
 #: impacts recorded per run at most (further ones are counted in ``steps`` but not listed)
@@ -121,7 +119,7 @@ def simulate_disc(scene, x0=None, y0=None, vx0=None, vy0=None) -> Trajectory:
         return _end_trapped(scene, a, dt, x0, y0, vx0, vy0)
     args = disc_kernel_args(scene, a, dt, x0, y0, vx0, vy0)
     t0 = time.perf_counter()
-    out = run_disc(*args)
+    out = kernels.run_disc(*args)
     wall = time.perf_counter() - t0
     return _trajectory(scene, out, wall, dt, setup.stable_time_step(scene), MAX_IMPACTS)
 
@@ -156,7 +154,7 @@ def _end_trapped(scene, a, dt, x0, y0, vx0, vy0) -> Trajectory:
         trap = (np.minimum(trap[0], cap), np.minimum(trap[1], cap))
         args = disc_kernel_args(scene, a, dt, x0, y0, vx0, vy0, trap=trap)
         t0 = time.perf_counter()
-        out = run_disc(*args)
+        out = kernels.run_disc(*args)
         wall += time.perf_counter() - t0
         samples, n_s, colls, n_c, impacts, n_i, status, steps = out
         extra = {"end": "trapped", "rest_by": "", "t_trapped": np.nan, "E_m_trapped": np.nan,
@@ -311,7 +309,7 @@ def clump_kernel_args(a, scene, damp, x0, y0, th0, vx0, vy0, w0, touched0, dt, t
 
 
 def _run_clump(*args, **kw):
-    return run_clump(*clump_kernel_args(*args, **kw))
+    return kernels.run_clump(*clump_kernel_args(*args, **kw))
 
 
 #: Trajectory sample arrays of a run with friction (columns of the kernel's friction samples)

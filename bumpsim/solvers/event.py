@@ -30,6 +30,7 @@ import numpy as np
 from ..trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, OFF_SUBSTRATE, REST, SAMPLE_FIELDS,
                           STATUS_NAMES, T_MAX, Trajectory)
 from . import event_kernel as ek
+from . import kernels
 from .profile import CentroidProfile
 from .setup import line_gravity
 
@@ -119,9 +120,11 @@ def solve_event(base_x, base_r, body_radius, mass, restitution, x0, y0, vx0, vy0
         start_arc = i0
     arrays = kernel_arrays(prof, e_arr, math.radians(float(slope)))
     wall0 = time.perf_counter()
-    (samp, colls, imps, status, events, stop, x_turn, t_stop, n_cuts, _) = ek.event_kernel(
+    (samp, colls, imps, status, events, stop, x_turn, t_stop, n_cuts, _) = kernels.event_kernel(
         *arrays, float(mass), gx, gy, x, y, float(vx0), float(vy0), int(start_arc),
-        float(t_max), float(output_every), float(rest_speed), int(max_events))
+        float(t_max), float(output_every), float(rest_speed), int(max_events),
+        0)   # stop_dir 0 (no pitch-map stop) passed, not left to its default: the pitch map's
+             # calls have the same argument types, so numba compiles one specialization, not two
     wall = time.perf_counter() - wall0
     status = int(status)
     reason = {ek.STOP_EVENT_CAP: f"event cap ({max_events}) reached",

@@ -61,7 +61,12 @@ def _grow(a, n_min):
     if n_min <= a.shape[0]:
         return a
     b = np.zeros((max(2 * a.shape[0], n_min), a.shape[1]))
-    b[: a.shape[0]] = a
+    # an explicit copy, not ``b[:n] = a``: numba 0.68 compiles slice assignment with its
+    # broadcasting checks and their error-message string code, ~3.6 s of CPU per cold process
+    # (bench/results/compile_cost.md); same values
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            b[i, j] = a[i, j]
     return b
 
 

@@ -13,6 +13,7 @@ import numpy as np
 
 from ..trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, OFF_SUBSTRATE, REST, RUNNING,
                           SAMPLE_FIELDS, STATUS_NAMES, T_MAX, UNSTABLE, Trajectory)
+from . import kernels
 from .profile import CentroidProfile
 from .setup import line_gravity
 
@@ -308,7 +309,7 @@ def solve_paper(base_x, base_r, body_radius, mass, restitution, x0, y0, vx0, vy0
         raise ValueError("dt, output_every must be > 0 and t_max >= 0")
     gx, gy = line_gravity(float(gravity), slope)
     d = prof.disc
-    samp, colls, imps, status, steps, n_imp = _paper_kernel(
+    samp, colls, imps, status, steps, n_imp = kernels.paper_kernel(
         prof.base_x[d].copy(), prof.reach[d].copy(), prof.xr.copy(),
         np.ascontiguousarray(e_arr[d]), d.copy(), prof.x_lo, prof.x_hi, float(mass), gx, gy,
         float(x0), float(y0), float(vx0), float(vy0), float(t_max), float(dt),

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..trajectory import T_MAX
 from . import event_kernel as ek
+from . import kernels
 from .event import kernel_arrays
 from .profile import CentroidProfile
 from .setup import line_gravity
@@ -78,8 +79,8 @@ class PitchMap:
 
     def _run(self, x, y, vx, vy):
         st = self._static
-        out = ek.event_kernel(*st, 1.0, self.gx, self.gy, x, y, vx, vy, self.start, self.t_max,
-                              1e9, self.rest_speed, self.max_events, self.dir)
+        out = kernels.event_kernel(*st, 1.0, self.gx, self.gy, x, y, vx, vy, self.start,
+                                   self.t_max, 1e9, self.rest_speed, self.max_events, self.dir)
         samp, status, stop, k = out[0], int(out[3]), int(out[5]), int(out[9])
         if status != T_MAX or stop != ek.STOP_NEW_DISC:
             return None                       # trapped, left the row, ... : no next touch

@@ -1,0 +1,80 @@
+"""Compile the kernels up front (``bumpsim compile``, issue 11): build their ahead-of-time
+modules (:mod:`bumpsim.solvers.aot`) and warm numba's JIT cache, one kernel per call, so that a
+workflow can run this as its first jobs (one per kernel, in parallel) instead of several jobs
+compiling the same kernel at once (docs/performance.md §6d).
+"""
+from __future__ import annotations
+
+import time
+
+from .scene import load_scene
+from .solvers import aot, kernels, simulate
+
+_SLOPED_EVENT = ["solver.t_max=0.05", "solver.method=event", "surface.slope=3",
+                 "surface.count=20"]
+
+#: per kernel: small scenes (``--set`` overrides of the default scene) whose runs reach the
+#: kernel through every code path of the drivers with its own argument types; a scene given
+#: as ``("pitch_map", sets)`` runs the pitch map of that scene (a sloped event run calls the
+#: event kernel first, then the pitch map calls it with one more argument)
+WARMUPS = {
+    "disc": [["solver.t_max=0.002"], ["solver.t_max=0.002", "solver.end=trapped"]],
+    "body": [["solver.t_max=0.002", "body.shape=clump", "body.clump=B"],
+             ["solver.t_max=0.002", "contact.friction=0.5"],
+             ["solver.t_max=0.002", "start.trough=3", "start.vx=0.3"]],
+    "event": [["solver.t_max=0.05", "solver.method=event"], _SLOPED_EVENT,
+              ("pitch_map", _SLOPED_EVENT)],
+    "paper": [["solver.t_max=0.002", "solver.method=paper"]],
+}
+
+
+def _warm_up(item) -> None:
+    if isinstance(item, tuple):
+        from .solvers.pitch_map import steady_state_of_scene
+
+        steady_state_of_scene(load_scene(None, item[1]))
+    else:
+        simulate(load_scene(None, item))
+
+
+def kernel_arguments(name: str, items=None) -> list:
+    """The argument tuples of the first call of kernel ``name`` in each of ``items`` (default
+    :data:`WARMUPS` ``[name]``; scenes as ``--set`` lists): the drivers build them, the kernel
+    does not run (:func:`bumpsim.solvers.kernels.probe`)."""
+    calls = []
+    for item in WARMUPS[name] if items is None else items:
+        calls += [args for n, args in kernels.probe(lambda: _warm_up(item)) if n == name]
+    return calls
+
+
+def compile_kernels(names=None, use_aot=True, progress=None) -> dict:
+    """Make every kernel of ``names`` (default: all of :data:`~bumpsim.solvers.kernels.KERNELS`)
+    ready to run without compiling: build its AOT module (one export per argument signature
+    the drivers pass, :func:`kernel_arguments`) if ``use_aot`` and none is built for this
+    machine and these sources, then run :data:`WARMUPS` through the real drivers (numba's JIT
+    compiles and caches whatever no AOT export covers). Cheap when all is built (a module load
+    and a few short runs per kernel). Returns ``{name: {"seconds", "aot", "jit_calls",
+    "error"}}`` (``aot``: module in use; ``jit_calls``: warm-up calls that needed the JIT)."""
+    names = list(kernels.KERNELS) if names is None else list(names)
+    for n in names:
+        if n not in kernels.KERNELS:
+            raise ValueError(f"unknown kernel {n!r} (known: {', '.join(kernels.KERNELS)})")
+    report = {}
+    for n in names:
+        t0 = time.perf_counter()
+        error = None
+        k = kernels.kernel(n)
+        if use_aot and aot.enabled() and not k.table and aot.folder() is not None:
+            try:
+                aot.build(n, kernels.jit_kernel(n), kernel_arguments(n))
+            except Exception as exc:  # no C compiler, pycc gone, ...: the JIT remains
+                error = f"{type(exc).__name__}: {exc}"
+            k = kernels.reload(n)
+        k.misses.clear()
+        for item in WARMUPS[n]:
+            _warm_up(item)
+        report[n] = {"seconds": time.perf_counter() - t0, "aot": bool(k.table),
+                     "jit_calls": len(k.misses), "error": error}
+        if progress is not None:
+            progress(n, report[n])
+    return report

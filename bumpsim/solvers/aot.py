@@ -1,0 +1,240 @@
+"""Ahead-of-time compiled kernels: the jitted kernels built into extension modules with
+``numba.pycc``, so that a process that runs a kernel needs neither numba's import (~0.25 s) nor
+its CPU-target initialisation (~0.3-0.5 s) (issue 11; docs/performance.md §6b).
+
+- **What is compiled**: the kernels' own Python functions (``dispatcher.py_func``), with the
+  flags their ``@njit`` options give (:func:`_jit_flags`: ``error_model="numpy"``, the
+  same optimisation level), for the host CPU name *and features* numba's JIT uses, one
+  export per argument signature the solvers pass (found by running the warm-up scenes of
+  :mod:`.kernels`). The jitted callees are compiled through their own dispatchers (their
+  options, ``inline="always"`` included) and linked in, as in a JIT compile. The machine code
+  is the JIT's; ``tests/test_aot.py`` checks every kernel bitwise against the JIT on scenes
+  of each code path.
+- **Where**: ``$NUMBA_CACHE_DIR/bumpsim-aot/<key>/<kernel>.so`` (+ ``.json``: the signatures),
+  ``key`` a hash of the kernel sources (the modules :func:`bumpsim.kernel_source_digest`
+  hashes) and of this module (how they are built), the numba, llvmlite and Python versions, the platform and the CPU (``/proc/cpuinfo``
+  model and flags). Any change of these selects another folder: a stale module is never
+  loaded. Written to a temporary folder, then renamed (atomic; concurrent builds are safe).
+- **When**: built only by ``bumpsim compile`` (never implicitly: a build takes seconds).
+  Without a built module, on another platform (no ``/proc/cpuinfo``), without a C compiler at
+  build time, or with ``BUMPSIM_AOT=0``, the kernels run as before through numba's JIT (and
+  its on-disk cache). A call whose argument types match none of the exported signatures
+  (:func:`type_key`) also goes to the JIT, so results never depend on which path ran.
+
+``numba.pycc`` is pending deprecation in numba 0.68 (numba plans a successor,
+``numba.pixie``); when it goes, :func:`build` fails and the JIT path remains.
+"""
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import os
+import platform
+import sys
+from pathlib import Path
+
+import numpy as np
+
+#: environment variable: ``0`` disables the AOT modules (JIT only)
+ENV_SWITCH = "BUMPSIM_AOT"
+_FOLDER = "bumpsim-aot"
+
+
+# ----------------------------------------------------------------------------- type keys
+def _arg_key(v):
+    """A hashable description of one argument that determines numba's type of it (``typeof``):
+    arrays by dtype, ndim, layout (C, F or A as numba maps it), writeability and alignment;
+    scalars by the dtype numba gives them (a Python float and a ``np.float64`` are both
+    float64, a Python int in the int64 range and a ``np.int64`` both int64, ``bool`` and
+    ``np.bool_`` both boolean). None for anything else."""
+    if isinstance(v, np.ndarray):
+        fl = v.flags
+        layout = "C" if fl.c_contiguous else ("F" if fl.f_contiguous else "A")
+        return ("a", v.dtype.str, v.ndim, layout, bool(fl.writeable), bool(fl.aligned))
+    if isinstance(v, (bool, np.bool_)):
+        return ("s", "|b1")
+    if isinstance(v, np.generic):
+        return ("s", v.dtype.str)
+    if isinstance(v, int):
+        return ("s", "<i8") if -(2 ** 63) <= v < 2 ** 63 else None
+    if isinstance(v, float):
+        return ("s", "<f8")
+    return None
+
+
+def type_key(args) -> tuple | None:
+    """:func:`_arg_key` of every argument, or None if one of them has no key."""
+    key = tuple(_arg_key(v) for v in args)
+    return None if None in key else key
+
+
+# ----------------------------------------------------------------------------- cache key
+def _cpu_id() -> str | None:
+    """CPU model and flags from ``/proc/cpuinfo`` (None where there is none: no AOT)."""
+    try:
+        text = Path("/proc/cpuinfo").read_text()
+    except OSError:
+        return None
+    model = flags = ""
+    for line in text.splitlines():
+        name, _, value = line.partition(":")
+        name = name.strip()
+        if name in ("model name", "cpu model") and not model:
+            model = value.strip()
+        elif name in ("flags", "Features") and not flags:
+            flags = " ".join(sorted(value.split()))
+        if model and flags:
+            break
+    return f"{model}|{flags}" if flags else None
+
+
+@functools.cache
+def cache_key() -> str | None:
+    """Hash of everything the machine code depends on (module doc), or None (no AOT here)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    from .. import kernel_source_digest
+
+    cpu = _cpu_id()
+    if cpu is None:
+        return None
+    try:
+        versions = f"numba {version('numba')} llvmlite {version('llvmlite')}"
+    except PackageNotFoundError:
+        return None
+    own = hashlib.sha256(Path(__file__).read_bytes()).hexdigest()
+    parts = [kernel_source_digest(), own, versions, sys.version, platform.machine(),
+             platform.system(), cpu]
+    return hashlib.sha256("\n".join(parts).encode()).hexdigest()[:16]
+
+
+def folder() -> Path | None:
+    """The folder of this machine's and these sources' AOT modules (None: no AOT here)."""
+    key = cache_key()
+    if key is None:
+        return None
+    root = os.environ.get("NUMBA_CACHE_DIR")
+    if not root:
+        root = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "bumpsim"
+    return Path(root) / _FOLDER / key
+
+
+def enabled() -> bool:
+    return os.environ.get(ENV_SWITCH, "1") != "0"
+
+
+# ----------------------------------------------------------------------------- loading
+def load(name: str) -> dict | None:
+    """``{type key: compiled function}`` of kernel ``name``'s AOT module, or None (none built
+    for this key, disabled, or it does not load)."""
+    if not enabled():
+        return None
+    where = folder()
+    if where is None:
+        return None
+    meta_path = where / f"{name}.json"
+    try:
+        meta = json.loads(meta_path.read_text())
+    except (OSError, ValueError):
+        return None
+    import importlib.util
+
+    try:
+        spec = importlib.util.spec_from_file_location(meta["module"], where / meta["file"])
+        module = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(module)
+    except (ImportError, OSError, KeyError, AttributeError):
+        return None
+    table = {}
+    for export in meta["exports"]:
+        key = tuple(tuple(k) if isinstance(k, list) else k for k in export["key"])
+        fn = getattr(module, export["symbol"])
+        tail = tuple(export.get("defaults", ()))
+        table[key] = (lambda *a, _f=fn, _t=tail: _f(*a, *_t)) if tail else fn
+    return table
+
+
+# ----------------------------------------------------------------------------- building
+def _jit_flags(dispatcher):
+    """The compiler flags numba's JIT uses for ``dispatcher`` (its ``@njit`` options)."""
+    from numba.core import compiler
+
+    flags = compiler.Flags()
+    dispatcher.targetdescr.options.parse_as_flags(flags, dispatcher.targetoptions)
+    return flags
+
+
+def build(name: str, dispatcher, arg_lists, verbose=False) -> Path:
+    """Build kernel ``name``'s AOT module from ``dispatcher`` with one export per distinct type
+    key of ``arg_lists`` (argument tuples of real calls); returns the module's path."""
+    import shutil
+    import tempfile
+    import warnings
+
+    import numba
+    import numba.core.codegen as codegen
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")     # NumbaPendingDeprecationWarning (module doc)
+        import numba.pycc.compiler as pycc_compiler
+        from numba.pycc import CC
+
+    where = folder()
+    if where is None:
+        raise RuntimeError("no AOT modules on this platform (no /proc/cpuinfo)")
+    code = dispatcher.py_func.__code__
+    defaults = dispatcher.py_func.__defaults__ or ()
+    exports, seen = [], set()
+    for args in arg_lists:
+        key = type_key(args)
+        if key is None or key in seen:
+            continue
+        seen.add(key)
+        # an export takes every parameter: the defaults of those a call leaves out are passed
+        # by the loader (numba's JIT compiles them in as constants; same values)
+        missing = code.co_argcount - len(args)
+        if missing < 0 or missing > len(defaults):
+            raise ValueError(f"kernel {name}: a call with {len(args)} arguments")
+        tail = tuple(defaults[len(defaults) - missing:]) if missing else ()
+        exports.append((key, tuple(numba.typeof(v) for v in args + tail), tail))
+    if not exports:
+        raise ValueError(f"kernel {name}: no argument signature to compile")
+    module = f"_bumpsim_aot_{name}"
+    where.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{name}-", dir=where))
+    cc = CC(module)
+    cc.output_dir = str(tmp)
+    cc.target_cpu = "host"
+    cc.verbose = verbose
+    symbols = []
+    for i, (_key, sig, _tail) in enumerate(exports):
+        symbols.append(f"k{i}")
+        cc.export(symbols[-1], sig)(dispatcher.py_func)
+    # the JIT's flags and CPU features, for the time of this build (restored below)
+    flags_cls = pycc_compiler.Flags
+    features = codegen.AOTCPUCodegen._customize_tm_features
+    pycc_compiler.Flags = lambda: _jit_flags(dispatcher)
+    codegen.AOTCPUCodegen._customize_tm_features = (
+        lambda self: self._get_host_cpu_features())
+    try:
+        cc.compile()
+    finally:
+        pycc_compiler.Flags = flags_cls
+        codegen.AOTCPUCodegen._customize_tm_features = features
+    built = [p for p in tmp.iterdir() if p.name.startswith(module)]
+    if len(built) != 1:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise RuntimeError(f"kernel {name}: pycc wrote {[p.name for p in tmp.iterdir()]}")
+    so = where / f"{name}{''.join(built[0].suffixes)}"
+    os.replace(built[0], so)
+    meta = {"module": module, "file": so.name, "kernel": name,
+            "exports": [{"symbol": s, "key": list(k), "defaults": list(tail),
+                         "signature": str(sig)}
+                        for s, (k, sig, tail) in zip(symbols, exports)],
+            "numba": numba.__version__, "key": cache_key()}
+    meta_tmp = tmp / f"{name}.json"
+    meta_tmp.write_text(json.dumps(meta, indent=1))
+    os.replace(meta_tmp, where / f"{name}.json")
+    shutil.rmtree(tmp, ignore_errors=True)
+    return so
