@@ -212,7 +212,9 @@ def test_ci_benchmarks_and_logs(ci_run):
 
     jobs = pd.read_csv(work / "results" / "benchmarks.csv")
     by_rule = pd.read_csv(work / "results" / "benchmarks_by_rule.csv")
-    assert {"simulate", "batch", "gather", "compare", "work_precision"} == set(jobs["rule"])
+    # compile: the kernels built up front (bumpsim compile, workflow/rules/simulate.smk)
+    assert {"compile", "simulate", "batch", "gather", "compare",
+            "work_precision"} == set(jobs["rule"])
     assert (jobs["s"] >= 0).all() and by_rule["jobs"].sum() == len(jobs)
     # every job's CPU time is there, measured by the job's process itself (chain --benchmark)
     # or, for the work-precision script, sampled by snakemake
@@ -249,7 +251,7 @@ def test_ci_job_plan(tmp_path):
     assert set(counts) == ({"simulate_trajectories", "simulate_extras", "batch_gap_sweep_1",
                             "batch_conventions_1", "batch_mixed_1", "batch_mixed_2",
                             "batch_incline_1", "batch_incline_2", "work_precision", "compare",
-                            "benchmarks", "all"} | gathers), counts
+                            "benchmarks", "all", "compile_dem", "compile_rigid"} | gathers), counts
     made = re.findall(r"batch -o (results/\w+/batches/\S+\.nc)", text)
     assert len(made) == len(set(made)) == 2 + 2 + 4 + 7   # gap, conventions, mixed, incline
     for cmd in re.findall(r"chain (batch .*)", text):
