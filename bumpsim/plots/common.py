@@ -57,10 +57,19 @@ def split(paths):
     return runs, sums
 
 
+#: resolved-scene YAML -> parsed scene: figure code asks a run's scene many times (sort keys,
+#: labels), and parsing it costs ~1 ms each
+_SCENES: dict = {}
+
+
 def scene_of(ds) -> dict:
+    """The run's resolved scene (its ``scene`` attribute parsed; read-only: shared)."""
     from ..scene import yaml_load
 
-    return yaml_load(ds.attrs["scene"])
+    text = ds.attrs["scene"]
+    if text not in _SCENES:
+        _SCENES[text] = yaml_load(text)
+    return _SCENES[text]
 
 
 def save(fig, output) -> Path:
