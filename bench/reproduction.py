@@ -121,12 +121,13 @@ def markdown(res, meta) -> str:
                            "of it in the TSVs (s)", "CPU in all (s)", "snakemake itself (s)"],
                           rows))
     lines.append("\nCPU in all: user + system time of snakemake and every process it started "
-                 "(`getrusage`); snakemake itself: its own process (scheduling, DAG, benchmark "
-                 "polling); CPU of the jobs: the difference. The benchmark TSVs' `cpu_time` "
-                 "(per rule below) is snakemake's last sample of a job's processes — every 0.5 s "
-                 "for a job's first 15 s, then every 30 s — so it misses the end of long jobs. "
-                 "On two idle cores the wall time is bounded below by about half the CPU in "
-                 "all.\n")
+                 "(`getrusage`); snakemake itself: its own process (parsing, DAG, scheduling, "
+                 "the `benchmark:` sampling of work_precision); CPU of the jobs: the difference. "
+                 "Per rule below: the jobs' benchmark TSVs, written by each job's process itself "
+                 "(`bumpsim chain --benchmark`: exact); work_precision's is snakemake's last "
+                 "sample of its processes (every 0.5 s for 15 s, then every 30 s: it can miss "
+                 "the end of a long job). On two idle cores the wall time is bounded below by "
+                 "about half the CPU in all.\n")
     names = sorted({k for r in res["runs"] for k in r["rules"]},
                    key=lambda k: -max(r["rules"].get(k, {}).get("cpu_s", 0) for r in res["runs"]))
     hdr = ["rule"] + [f"{r['kind']}: jobs / wall / CPU (s)" for r in res["runs"]]
