@@ -372,7 +372,23 @@ def _load(config: dict, base_dir: Path | None, validated: bool = False) -> Scene
     else:
         _validate(config)
     _check_finite(config)
+    _integers_as_int(config, _schema())
     return _resolve(config, base_dir, given_disc)
+
+
+def _integers_as_int(instance: dict, schema: dict) -> None:
+    """Integer keys given as integral floats (``count: 2.0``, ``--set surface.count=1e3``) as
+    Python ints. JSON Schema counts 2.0 as an integer, so validation accepts it; the scene
+    model indexes and sizes arrays with these values and needs ints."""
+    for key, sub in schema.get("properties", {}).items():
+        if key not in instance:
+            continue
+        value = instance[key]
+        if isinstance(value, dict):
+            _integers_as_int(value, sub)
+        elif (sub.get("type") == "integer" and isinstance(value, float)
+              and value.is_integer()):
+            instance[key] = int(value)
 
 
 class SceneSweep:

@@ -29,6 +29,20 @@ def test_overrides_and_yaml_floats(tmp_path):
     assert s.vx0 == 1.0 and len(s.base_r) == 50
 
 
+def test_integral_floats_for_integer_keys(tmp_path):
+    """JSON Schema counts 2.0 as an integer: ``count: 50.0`` or ``--set surface.count=1e2``
+    must build the same scene as 50 (it raised a numpy TypeError before), and 50.5 is refused."""
+    ref = load_scene(None, ["surface.count=50", "surface.seed=3"])
+    f = tmp_path / "s.yaml"
+    f.write_text("surface: {count: 50.0, seed: 3.0}\n")
+    for s in (load_scene(f), load_scene(None, ["surface.count=5e1", "surface.seed=3.0"])):
+        assert len(s.base_r) == 50 and np.array_equal(s.base_x, ref.base_x)
+        assert s.config["surface"]["count"] == 50 and type(s.config["surface"]["count"]) is int
+        assert "count: 50\n" in s.to_yaml()
+    with pytest.raises(SceneError, match=r"surface.count = 50.5"):
+        load_scene(None, ["surface.count=50.5"])
+
+
 def test_explicit_lists_and_csv_agree(tmp_path):
     csv = tmp_path / "p.csv"
     csv.write_text("radius,gap\n0.05,0.01\n0.04,0.0\n0.06,\n")
