@@ -199,17 +199,20 @@ def _cmd_record(args) -> int:
 
 # ------------------------------------------------------------- experiments (the workflow's CLI)
 def _cmd_batch(args) -> int:
-    from .experiments import parse_sweep, run_batch
-    from .result import write_netcdf
+    # no xarray on this path: the summary is written with netCDF4 directly (the file
+    # write_netcdf writes for its Dataset), which keeps a batch job's fixed cost low (issue 11)
+    from .experiments.batch import batch_fields, parse_sweep
+    from .result import write_fields
 
-    ds = run_batch(args.scene, args.set, [parse_sweep(t) for t in args.sweep],
-                   runs_dir=args.runs_dir, collision_index=args.collision_index,
-                   show_progress=not args.quiet)
-    write_netcdf(ds, args.output)
+    fields = batch_fields(args.scene, args.set, [parse_sweep(t) for t in args.sweep],
+                          runs_dir=args.runs_dir, collision_index=args.collision_index,
+                          show_progress=not args.quiet)
+    write_fields(fields, args.output)
     if not args.quiet:
-        st = ds["status"].values
-        print(f"{args.output}: {ds.sizes['run']} runs, {int((st == 1).sum())} at rest, "
-              f"kernel {float(ds['wall_seconds'].sum()):.2f} s")
+        data = fields[0]
+        st = data["status"][1]
+        print(f"{args.output}: {len(st)} runs, {int((st == 1).sum())} at rest, "
+              f"kernel {float(data['wall_seconds'][1].sum()):.2f} s")
     return 0
 
 

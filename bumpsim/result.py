@@ -234,9 +234,16 @@ def result_fields(scene: Scene, traj: Trajectory, provenance: bool = True
 
 def to_dataset(scene: Scene, traj: Trajectory) -> xr.Dataset:
     """Build the result :class:`xarray.Dataset` (SPEC §8.2) of one run."""
+    return fields_dataset(result_fields(scene, traj))
+
+
+def fields_dataset(fields: tuple[dict, dict, dict]) -> xr.Dataset:
+    """The :class:`xarray.Dataset` of ``(data_vars, coords, attrs)`` (:func:`result_fields`, a
+    summary's fields): what :func:`write_fields` writes is what :func:`write_netcdf` writes
+    for it."""
     import xarray as xr
 
-    data, coords, attrs = result_fields(scene, traj)
+    data, coords, attrs = fields
     ds = xr.Dataset({k: xr.Variable(*v) for k, v in data.items()},
                     coords={k: xr.Variable(*v) for k, v in coords.items()})
     ds.attrs.update(attrs)
@@ -362,36 +369,56 @@ def write_result(scene: Scene, traj: Trajectory, path) -> Path:
 
 
 def write_fields(fields: tuple[dict, dict, dict], path) -> Path:
-    """Write ``(data_vars, coords, attrs)`` of :func:`result_fields` atomically to ``path``
-    (see :func:`write_result`), encoded as :func:`_cf_encoding` encodes the Dataset: zlib on
-    every variable, a NaN ``_FillValue`` on floats as xarray writes them but none on a
-    coordinate variable, no 64-bit integers."""
+    """Write ``(data_vars, coords, attrs)`` of :func:`result_fields` (or of a summary,
+    :func:`bumpsim.experiments.summary.summary_fields`) atomically to ``path`` (see
+    :func:`write_result`), encoded as :func:`write_netcdf` writes the Dataset of the same fields
+    (:func:`_cf_encoding`): zlib on every variable, a NaN ``_FillValue`` on floats as xarray
+    writes them but none on a coordinate variable, no 64-bit integers, strings as
+    variable-length strings, non-dimension coordinates named in ``coordinates`` attributes."""
     import netCDF4
 
     data, coords, attrs = fields
-    variables = {**data, **coords}
+    variables = {name: ((d,) if isinstance(d, str) else tuple(d), np.asarray(v), a)
+                 for name, (d, v, a) in {**data, **coords}.items()}
     dims = {}
     for dim_names, values, _ in variables.values():
         for d, n in zip(dim_names, values.shape):
             dims.setdefault(d, n)
+    # non-dimension coordinates as xarray encodes them (CF): every data variable lists, sorted,
+    # the coordinates whose dimensions it has in its `coordinates` attribute; any other goes to
+    # a global `coordinates` attribute
+    aux = [c for c in coords if c not in dims]
+    listed = {name: sorted(c for c in aux if set(variables[c][0]) <= set(variables[name][0]))
+              for name in data if name not in variables[name][0]}
+    unlisted = sorted(set(aux).difference(*listed.values()))
     with atomic_output(path) as tmp:
         with netCDF4.Dataset(tmp, "w", format="NETCDF4") as nc:
             for d, n in dims.items():
                 nc.createDimension(d, n)
             for name, (dim_names, values, var_attrs) in variables.items():
-                if values.dtype.kind in "iu" and values.dtype.itemsize > 4:
-                    fits = values.size == 0 or (values.min() >= np.iinfo(np.int32).min
-                                                and values.max() <= np.iinfo(np.int32).max)
-                    values = values.astype(np.int32 if fits else np.float64)
-                fill = np.nan if values.dtype.kind == "f" and name not in dims else None
-                v = nc.createVariable(name, values.dtype, dim_names, fill_value=fill,
+                if values.dtype.kind in "OUS":     # strings: variable-length, as xarray
+                    datatype, fill = str, None
+                    values = np.array([str(x) for x in values.ravel()],
+                                      dtype=object).reshape(values.shape)
+                else:
+                    if values.dtype.kind in "iu" and values.dtype.itemsize > 4:
+                        fits = values.size == 0 or (values.min() >= np.iinfo(np.int32).min
+                                                    and values.max() <= np.iinfo(np.int32).max)
+                        values = values.astype(np.int32 if fits else np.float64)
+                    datatype = values.dtype
+                    fill = np.nan if values.dtype.kind == "f" and name not in dims else None
+                v = nc.createVariable(name, datatype, dim_names, fill_value=fill,
                                       zlib=True, complevel=4, shuffle=True)
                 v.set_auto_maskandscale(False)
                 v[...] = values
                 for k, a in var_attrs.items():
                     v.setncattr(k, a)
+                if listed.get(name):
+                    v.setncattr("coordinates", " ".join(listed[name]))
             for k, a in attrs.items():
                 nc.setncattr(k, a)
+            if unlisted:
+                nc.setncattr("coordinates", " ".join(unlisted))
     return Path(path)
 
 

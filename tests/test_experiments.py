@@ -106,3 +106,54 @@ def test_batch_summary_is_the_summary_of_its_run_files(tmp_path, overrides, swee
     xr.testing.assert_identical(batch, again)
     for name in batch.variables:
         assert batch[name].dtype == again[name].dtype, name
+
+
+@pytest.mark.parametrize("overrides,sweeps", [
+    # DEM and event on a slope: regime flags, strings, ints, the event solver's fixed point
+    (["solver.t_max=4.0", "contact.damping=0.9", "surface.count=120",
+      "solver.restitution=matched", "contact.damping_mass=body"],
+     [("solver.method", ["dem", "event"]), ("surface.slope", [0.0, 2.0])]),
+    # mixed rows: ragged surfaces and collision lists of different lengths, friction
+    (["surface.kind=mixed", "surface.count=60", "start.disc=21",
+      "start.disc_policy=next_on_envelope", "contact.damping=0.9", "solver.t_max=2.0"],
+     [("contact.friction", [0.0, 0.3]), ("surface.sample", [0, 1])]),
+], ids=["slope", "mixed_friction"])
+def test_batch_file_without_xarray_is_the_xarray_file(tmp_path, overrides, sweeps):
+    """`bumpsim batch` writes its summary with netCDF4 alone (result.write_fields): the file
+    write_netcdf writes for the summary Dataset of the same fields (dimensions, variables,
+    dtypes, fill values, compression, attributes, `coordinates`), read back identical."""
+    import xarray as xr
+
+    from bumpsim.result import fields_dataset, open_result, write_fields, write_netcdf
+    from conftest import assert_same_netcdf
+
+    fields = ex.batch_fields(None, overrides, sweeps, collision_index=3, show_progress=False)
+    direct, via = tmp_path / "direct.nc", tmp_path / "xarray.nc"
+    write_fields(fields, direct)
+    write_netcdf(fields_dataset(fields), via)
+    assert_same_netcdf(direct, via)
+    a, b = open_result(direct), open_result(via)
+    assert "case" in a.coords and "method" in a.coords and a["case"].dtype.kind in "OU"
+    xr.testing.assert_identical(a, b)
+
+
+def test_batch_command_imports_no_xarray(tmp_path):
+    """`bumpsim batch` (the workflow's batch jobs) runs without importing xarray or pandas."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    out = tmp_path / "b.nc"
+    code = ("import sys; from bumpsim.cli import main; "
+            f"rc = main(['batch', '-q', '-o', {str(out)!r}, '--set', 'solver.t_max=0.3', "
+            "'--sweep', 'start.vx=0.3,0.5']); "
+            "heavy = sorted(m for m in ('xarray', 'pandas', 'matplotlib', 'rerun') "
+            "if m in sys.modules); print(rc, heavy)")
+    root = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, PYTHONPATH=str(root))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env,
+                       check=True)
+    assert r.stdout.split() == ["0", "[]"], r.stdout + r.stderr
+    s = ex.summarize([out], show_progress=False)
+    assert list(s["v0"].values) == [0.3, 0.5] and s["case"].values[0] == "vx~0.3"

@@ -7,14 +7,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-import netCDF4
-import numpy as np
 import pytest
 import xarray as xr
 
 import bumpsim
 from bumpsim.result import open_result, to_dataset, write_netcdf, write_result
 from bumpsim.solvers import simulate
+from conftest import assert_same_netcdf
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -28,12 +27,6 @@ SCENES = {
 }
 
 
-def _attr_equal(a, b) -> bool:
-    if isinstance(a, str) or isinstance(b, str):
-        return type(a) is type(b) and a == b
-    return np.asarray(a).dtype == np.asarray(b).dtype and np.array_equal(a, b, equal_nan=True)
-
-
 @pytest.mark.parametrize("name", list(SCENES))
 def test_direct_writer_matches_xarray_writer(name, tmp_path):
     scene = bumpsim.load_scene(SCENES[name])
@@ -41,27 +34,7 @@ def test_direct_writer_matches_xarray_writer(name, tmp_path):
     direct, via = tmp_path / "direct.nc", tmp_path / "xarray.nc"
     write_result(scene, traj, direct)
     write_netcdf(to_dataset(scene, traj), via)
-    with netCDF4.Dataset(direct) as a, netCDF4.Dataset(via) as b:
-        assert a.data_model == b.data_model
-        assert sorted(a.ncattrs()) == sorted(b.ncattrs())
-        for k in b.ncattrs():
-            x, y = a.getncattr(k), b.getncattr(k)
-            if k == "history":    # "<UTC time stamp> bumpsim …": written a second apart
-                x, y = x.split("Z ", 1)[1], y.split("Z ", 1)[1]
-            assert _attr_equal(x, y), k
-        assert ({k: (len(d), d.isunlimited()) for k, d in a.dimensions.items()}
-                == {k: (len(d), d.isunlimited()) for k, d in b.dimensions.items()})
-        assert sorted(a.variables) == sorted(b.variables)
-        for k, vb in b.variables.items():
-            va = a[k]
-            assert (va.dtype, va.dimensions) == (vb.dtype, vb.dimensions), k
-            assert va.filters() == vb.filters() and va.chunking() == vb.chunking(), k
-            assert sorted(va.ncattrs()) == sorted(vb.ncattrs()), k
-            for att in vb.ncattrs():
-                assert _attr_equal(va.getncattr(att), vb.getncattr(att)), (k, att)
-            va.set_auto_maskandscale(False)
-            vb.set_auto_maskandscale(False)
-            assert np.array_equal(va[...], vb[...], equal_nan=True), k
+    assert_same_netcdf(direct, via)
     if name == "no_collision":
         assert open_result(direct).sizes["collision"] == 0
     da, db = open_result(direct), open_result(via)

@@ -20,16 +20,34 @@ workflow calls it through the CLI: ``bumpsim batch``, ``bumpsim summarize``, ``b
 """
 from __future__ import annotations
 
-from .batch import case_name, expand_sweeps, parse_sweep, run_batch
-from .benchmarks import collect_benchmarks
-from .comparison import Check, compare, write_comparison
-from .metrics import (FIRST_DISCS, METRICS, PARAMETER_ATTRS, PARAMETERS, RAGGED, REST_TOL,
-                      STATUS_FLAGS, head_on_angle, per_disc_loss, run_metrics, run_record,
-                      trough_x)
-from .progress import progress
-from .summary import concat_summaries, summarize, summary_dataset
+#: public name -> submodule that defines it, imported on first access (PEP 562): ``bumpsim
+#: batch`` imports ``batch`` and ``summary`` only, without the comparison table's xarray
+_EXPORTS = {
+    **dict.fromkeys(["parse_sweep", "expand_sweeps", "case_name", "run_batch", "batch_fields"],
+                    "batch"),
+    "collect_benchmarks": "benchmarks",
+    **dict.fromkeys(["Check", "compare", "write_comparison"], "comparison"),
+    **dict.fromkeys(["FIRST_DISCS", "METRICS", "PARAMETER_ATTRS", "PARAMETERS", "RAGGED",
+                     "REST_TOL", "STATUS_FLAGS", "head_on_angle", "per_disc_loss",
+                     "run_metrics", "run_record", "trough_x"], "metrics"),
+    "progress": "progress",
+    **dict.fromkeys(["concat_summaries", "summarize", "summary_dataset", "summary_fields"],
+                    "summary"),
+}
 
-__all__ = ["parse_sweep", "expand_sweeps", "case_name", "run_batch", "run_metrics", "run_record",
-           "summarize", "summary_dataset", "concat_summaries", "compare", "write_comparison",
-           "Check", "collect_benchmarks", "trough_x", "head_on_angle", "per_disc_loss", "progress", "PARAMETERS",
-           "PARAMETER_ATTRS", "METRICS", "RAGGED", "STATUS_FLAGS", "FIRST_DISCS", "REST_TOL"]
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name):
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted([*globals(), *_EXPORTS])

@@ -5,12 +5,14 @@ from __future__ import annotations
 import itertools
 import re
 from pathlib import Path
-
-import xarray as xr
+from typing import TYPE_CHECKING
 
 from .metrics import run_record
 from .progress import progress
-from .summary import summary_dataset
+from .summary import summary_fields
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 # --------------------------------------------------------------------------------- sweeps
@@ -72,7 +74,19 @@ def case_name(case) -> str:
 def run_batch(scene=None, overrides=(), sweeps=(), runs_dir=None, collision_index=15,
               show_progress=True) -> xr.Dataset:
     """Run every case of the cartesian ``sweeps`` over ``scene`` + ``overrides`` in this process
-    and return their summary (one numba load for all; a tqdm bar on stderr).
+    and return their summary Dataset (the Dataset of :func:`batch_fields`)."""
+    from ..result import fields_dataset
+
+    return fields_dataset(batch_fields(scene, overrides, sweeps, runs_dir, collision_index,
+                                       show_progress))
+
+
+def batch_fields(scene=None, overrides=(), sweeps=(), runs_dir=None, collision_index=15,
+                 show_progress=True) -> tuple[dict, dict, dict]:
+    """Run every case of the cartesian ``sweeps`` over ``scene`` + ``overrides`` in this process
+    and return their summary as :func:`.summary.summary_fields` (one kernel load for all; a
+    tqdm bar on stderr). ``bumpsim batch`` writes it with :func:`bumpsim.result.write_fields`:
+    the file ``write_netcdf(run_batch(...))`` writes, without importing xarray or pandas.
 
     ``runs_dir``: also write each run's full result there as ``<case>.nc``.
 
@@ -102,4 +116,4 @@ def run_batch(scene=None, overrides=(), sweeps=(), runs_dir=None, collision_inde
         if runs_dir is not None:
             write_fields(fields, Path(runs_dir) / f"{name}.nc")
         records.append(run_record(RunFields(fields), name, collision_index, sc.config))
-    return summary_dataset(records, collision_index)
+    return summary_fields(records, collision_index)

@@ -7,11 +7,15 @@ Works on result Datasets (:mod:`bumpsim.result`); nothing here is physics.
 from __future__ import annotations
 
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import xarray as xr
 
 #: regime codes of the summary's ``regime`` variable (CF flags)
 from ..regimes import REGIMES as REGIME_FLAGS
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 #: summary coordinate -> dotted scene key; recorded for every run of every summary

@@ -9,16 +9,32 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import xarray as xr
 
 from .metrics import (METRICS, PARAMETER_ATTRS, PARAMETERS, RAGGED, REGIME_FLAGS, STATUS_FLAGS,
                       run_record)
 from .progress import progress
 
+if TYPE_CHECKING:
+    import xarray as xr
+
 
 def summary_dataset(records: list[dict], collision_index: int = 15) -> xr.Dataset:
-    """Records of :func:`run_record` -> the summary Dataset (dimension ``run``, NaN padding)."""
+    """Records of :func:`run_record` -> the summary Dataset (dimension ``run``, NaN padding):
+    the Dataset of :func:`summary_fields`."""
+    from ..result import fields_dataset
+
+    return fields_dataset(summary_fields(records, collision_index))
+
+
+def summary_fields(records: list[dict], collision_index: int = 15
+                   ) -> tuple[dict, dict, dict]:
+    """Records of :func:`run_record` -> the content of their summary as plain numpy,
+    ``(data_vars, coords, attrs)`` with variables as ``name -> (dims, array, attrs)``:
+    :func:`summary_dataset` makes the Dataset of it, :func:`bumpsim.result.write_fields`
+    writes the same file without xarray (``bumpsim batch``: no xarray or pandas import)."""
     from ..result import history_line, versions
 
     n = len(records)
@@ -67,13 +83,12 @@ def summary_dataset(records: list[dict], collision_index: int = 15) -> xr.Datase
     data["row_size_base_disc"] = ("run", np.array([len(r["ragged"]["base_r"]) for r in records],
                                                   dtype=np.int64),
                                   {"units": "1", "long_name": "number of valid base_disc entries"})
-    ds = xr.Dataset(data, coords=coords)
-    ds.attrs.update({"Conventions": "CF-1.8", "title": "bumpsim sweep summary",
-                     "history": history_line(f"summary of {n} runs"),
-                     "bumpsim_summary": 1, "collision_index": collision_index,
-                     "references": "Wang et al., Granular Matter 21(2), 2019"})
-    ds.attrs.update(versions())
-    return ds
+    attrs = {"Conventions": "CF-1.8", "title": "bumpsim sweep summary",
+             "history": history_line(f"summary of {n} runs"),
+             "bumpsim_summary": 1, "collision_index": collision_index,
+             "references": "Wang et al., Granular Matter 21(2), 2019"}
+    attrs.update(versions())
+    return data, coords, attrs
 
 
 def _pad(ds: xr.Dataset, dim: str, size: int) -> xr.Dataset:
@@ -85,6 +100,8 @@ def _pad(ds: xr.Dataset, dim: str, size: int) -> xr.Dataset:
 
 def concat_summaries(parts: list[xr.Dataset]) -> xr.Dataset:
     """Concatenate summaries along ``run``, padding their ragged dimensions to a common width."""
+    import xarray as xr
+
     for dim in ("collision", "base_disc", "gap", "first_disc", "pitch"):
         width = max(p.sizes.get(dim, 0) for p in parts)
         parts = [_pad(p, dim, width) for p in parts]
