@@ -6,9 +6,29 @@ j+1; centres are ``(x_j, 0)`` with ``x_1 = r_1`` and ``x_{j+1} = x_j + r_j + gap
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
+
+
+def _by_row(fn):
+    """Remember ``fn(base_x, base_r, *scalars)`` per row (the bytes of the two float64 arrays
+    and the scalars): a batch runs many cases on one row (the incline's slopes, conventions,
+    solvers), and these Python loops over every disc cost ms per call on a long row. ``fn`` is
+    a pure function of its arguments and returns immutable values: the same result, bitwise."""
+    @functools.lru_cache(maxsize=32)
+    def cached(x_bytes, r_bytes, *scalars):
+        return fn(np.frombuffer(x_bytes), np.frombuffer(r_bytes), *scalars)
+
+    @functools.wraps(fn)
+    def wrapper(base_x, base_r, *scalars):
+        x = np.ascontiguousarray(base_x, dtype=np.float64)
+        r = np.ascontiguousarray(base_r, dtype=np.float64)
+        return cached(x.tobytes(), r.tobytes(), *(float(v) for v in scalars))
+
+    wrapper.uncached = fn
+    return wrapper
 
 
 def centres(radii: np.ndarray, gaps: np.ndarray) -> np.ndarray:
@@ -121,6 +141,7 @@ def profile_pieces(base_x: np.ndarray, base_r: np.ndarray) -> list[tuple[int, fl
     return pieces
 
 
+@_by_row
 def statistics(base_x: np.ndarray, base_r: np.ndarray) -> tuple[float, float]:
     """Mean height ``ȳ`` (m) and variance ``Var(y)`` (m²) of the profile ``h(x)`` over the row.
 
@@ -201,6 +222,7 @@ def centroid_arcs(base_x: np.ndarray, base_r: np.ndarray, body_radius: float
     return arcs
 
 
+@_by_row
 def uncovered_span(base_x: np.ndarray, base_r: np.ndarray, body_radius: float):
     """0-based disc j after which consecutive centroid arcs fail to meet, or None.
 

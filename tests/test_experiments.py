@@ -157,3 +157,37 @@ def test_batch_command_imports_no_xarray(tmp_path):
     assert r.stdout.split() == ["0", "[]"], r.stdout + r.stderr
     s = ex.summarize([out], show_progress=False)
     assert list(s["v0"].values) == [0.3, 0.5] and s["case"].values[0] == "vx~0.3"
+
+
+@pytest.mark.parametrize("n", [1, 2, 5, 80, 200])
+def test_trough_table_is_trough_x_of_every_disc(n):
+    """metrics.trough_table (every disc at once, used by run_metrics) is bitwise trough_x."""
+    from bumpsim.scene import load_scene
+
+    sc = load_scene({"surface": {"kind": "mixed", "count": max(n, 2), "seed": 7, "sample": 3,
+                                 "radius_mean": 0.04, "radius_sd": 0.015, "gap_mean": 0.02,
+                                 "gap_sd": 0.01},
+                    "start": {"disc_policy": "next_on_envelope"}})
+    base_x, base_r = sc.base_x[:n], sc.base_r[:n]
+    left, right = ex.metrics.trough_table(base_x, base_r, 0.3)
+    for j in range(n):
+        assert left[j] == ex.trough_x(base_x, base_r, 0.3, j, True)
+        assert right[j] == ex.trough_x(base_x, base_r, 0.3, j, False)
+
+
+def test_surface_statistics_remembered_per_row():
+    """surfaces.statistics / uncovered_span remember their value per row: the same numbers
+    as the computation itself, a new row is computed anew."""
+    from bumpsim import surfaces
+    from bumpsim.scene import load_scene
+
+    for sample in (0, 1):
+        sc = load_scene({"surface": {"kind": "mixed", "count": 60, "seed": 3, "sample": sample},
+                         "start": {"disc_policy": "next_on_envelope"}})
+        for _ in range(2):
+            assert (surfaces.statistics(sc.base_x, sc.base_r)
+                    == surfaces.statistics.uncached(sc.base_x, sc.base_r))
+            assert (surfaces.uncovered_span(sc.base_x, sc.base_r, 0.3)
+                    == surfaces.uncovered_span.uncached(sc.base_x, sc.base_r, 0.3))
+    assert (surfaces.uncovered_span([0.0, 1.0], [0.05, 0.05], 0.1) == 0
+            and surfaces.statistics([0.0, 0.1], [0.05, 0.05])[0] > 0)
