@@ -160,8 +160,8 @@ def test_batch_command_imports_no_xarray(tmp_path):
 
 
 @pytest.mark.parametrize("n", [1, 2, 5, 80, 200])
-def test_trough_table_is_trough_x_of_every_disc(n):
-    """metrics.trough_table (every disc at once, used by run_metrics) is bitwise trough_x."""
+def test_trough_xs_is_trough_x_of_every_disc(n):
+    """metrics.trough_xs (many discs at once, used by run_metrics) is bitwise trough_x."""
     from bumpsim.scene import load_scene
 
     sc = load_scene({"surface": {"kind": "mixed", "count": max(n, 2), "seed": 7, "sample": 3,
@@ -169,10 +169,13 @@ def test_trough_table_is_trough_x_of_every_disc(n):
                                  "gap_sd": 0.01},
                     "start": {"disc_policy": "next_on_envelope"}})
     base_x, base_r = sc.base_x[:n], sc.base_r[:n]
-    left, right = ex.metrics.trough_table(base_x, base_r, 0.3)
-    for j in range(n):
-        assert left[j] == ex.trough_x(base_x, base_r, 0.3, j, True)
-        assert right[j] == ex.trough_x(base_x, base_r, 0.3, j, False)
+    js = np.concatenate([np.arange(n), np.arange(n)])
+    side = np.arange(2 * n) < n
+    got = ex.metrics.trough_xs(base_x, base_r, 0.3, js, side)
+    assert got.shape == (2 * n,)
+    for j, left, x in zip(js, side, got):
+        assert x == ex.trough_x(base_x, base_r, 0.3, int(j), bool(left)), (j, left)
+    assert ex.metrics.trough_xs(base_x, base_r, 0.3, [], []).shape == (0,)
 
 
 def test_surface_statistics_remembered_per_row():

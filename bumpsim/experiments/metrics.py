@@ -215,35 +215,29 @@ def trough_x(base_x: np.ndarray, base_r: np.ndarray, body_radius: float, disc: i
     return float(xs.min())
 
 
-def trough_table(base_x: np.ndarray, base_r: np.ndarray, body_radius: float
-                 ) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`trough_x` of every base disc at once: ``(left, right)``, ``left[j]`` the trough
-    at which a body arriving from the left first touches disc j, ``right[j]`` from the right.
-    The same arithmetic element by element, and the max / min over the same window of 64
-    discs: bitwise :func:`trough_x` (tests/test_experiments.py), without a Python call per
-    collision (a long incline run has hundreds)."""
+def trough_xs(base_x: np.ndarray, base_r: np.ndarray, body_radius: float, discs,
+              from_left) -> np.ndarray:
+    """:func:`trough_x` of many (disc, side) pairs at once: ``discs`` 0-based, ``from_left``
+    a bool per disc. The same arithmetic element by element and the max / min over the same
+    window of 64 discs: bitwise :func:`trough_x` (tests/test_experiments.py), without a
+    Python call per collision (a long incline run has hundreds)."""
     base_x = np.asarray(base_x, dtype=np.float64)
     reach = body_radius + np.asarray(base_r, dtype=np.float64)
-    n = len(base_x)
-    j = np.arange(n)
-    left = base_x - reach                   # no disc on that side: the circle's own edge
-    right = base_x + reach
-    best_l = np.full(n, -np.inf)
-    best_r = np.full(n, np.inf)
-    for d in range(1, min(64, n - 1) + 1):
-        jl = j[d:]                          # k = j - d
-        kl = jl - d
-        xs = 0.5 * (base_x[kl] + base_x[jl]) + (reach[kl] ** 2 - reach[jl] ** 2) / (
-            2.0 * (base_x[jl] - base_x[kl]))
-        best_l[jl] = np.maximum(best_l[jl], xs)
-        jr = j[:n - d]                      # k = j + d
-        kr = jr + d
-        xs = 0.5 * (base_x[jr] + base_x[kr]) + (reach[jr] ** 2 - reach[kr] ** 2) / (
-            2.0 * (base_x[kr] - base_x[jr]))
-        best_r[jr] = np.minimum(best_r[jr], xs)
-    left[1:] = best_l[1:]
-    right[:-1] = best_r[:-1]
-    return left, right
+    j = np.asarray(discs, dtype=np.int64).reshape(-1)
+    left = np.broadcast_to(np.asarray(from_left, dtype=bool), j.shape)
+    step = np.where(left, -1, 1)[:, None] * np.arange(1, 65)[None, :]
+    k = j[:, None] + step
+    valid = (k >= 0) & (k < len(base_x))
+    k = np.where(valid, k, j[:, None])
+    a = np.where(left[:, None], k, j[:, None])      # the left disc of each pair
+    b = np.where(left[:, None], j[:, None], k)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xs = 0.5 * (base_x[a] + base_x[b]) + (reach[a] ** 2 - reach[b] ** 2) / (
+            2.0 * (base_x[b] - base_x[a]))
+    lo = np.where(valid, xs, -np.inf).max(axis=1, initial=-np.inf)
+    hi = np.where(valid, xs, np.inf).min(axis=1, initial=np.inf)
+    edge = np.where(left, base_x[j] - reach[j], base_x[j] + reach[j])
+    return np.where(valid.any(axis=1), np.where(left, lo, hi), edge)
 
 
 def per_disc_loss(collision_E_m, E_m_end: float) -> np.ndarray:
@@ -302,9 +296,7 @@ def run_metrics(ds: xr.Dataset, collision_index: int = 15, config: dict | None =
     coll_disc = ds["collision_disc"].values.astype(int)
     coll_x = ds["collision_x"].values
     head = head_on_angle(coll_angle, ds["collision_vx_before"].values)
-    left, right = trough_table(base_x, base_r, body_r)
-    troughs = np.where(coll_angle >= 0.5 * np.pi, left[coll_disc - 1],
-                       right[coll_disc - 1]) - x0
+    troughs = trough_xs(base_x, base_r, body_r, coll_disc - 1, coll_angle >= 0.5 * np.pi) - x0
     m = dict.fromkeys(METRICS, np.nan)
     m.update(
         status=STATUS_FLAGS[a["status"]], S_stop=s_stop, rest_trough=k_rest, start_disc=start,
