@@ -49,16 +49,19 @@ def potential(w_x, w_y, x, y, x0, y0):
     return w_x * (x - x0) + w_y * (y - y0)
 
 
-@numba.njit(**_JIT)
+@numba.njit(inline="always", **_JIT)
 def closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2):
     """Closing half kick of a non-rotating body, implicit in the dashpot: solve
     ``(I + h C) v = v_half + h F_e + g Δt/2`` for v, ``h = Δt/(2m)``, ``C = Σ c_k n_k n_kᵀ``
-    over the active contacts (``gxdt2, gydt2`` = ``g Δt/2``); a 2×2 solve."""
+    over the active contacts (``gxdt2, gydt2`` = ``g Δt/2``); a 2×2 solve. Without contacts
+    it is ``(1·b_x − 0·b_y)/1``: the same numbers without the division (flight steps)."""
+    bx = vhx + gxdt2
+    by = vhy + gydt2
+    if nc == 0:
+        return bx - 0.0 * by, by - 0.0 * bx
     axx = 1.0
     axy = 0.0
     ayy = 1.0
-    bx = vhx + gxdt2
-    by = vhy + gydt2
     for k in range(nc):
         if on[k]:
             hc = h * cc[k]

@@ -81,7 +81,10 @@ def _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode, 
     """
     nc = 0
     w2 = w2_of - y * y
-    for j in range(lo[i], hi[i] + 1):
+    j_end = hi[i] + 1
+    if w2 <= 0.0:             # above every disc's reach (flight): no disc passes the test
+        j_end = lo[i]
+    for j in range(lo[i], j_end):
         dx = x - base_x[j]
         if dx * dx >= w2:
             continue
@@ -284,19 +287,22 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
             # ---- forces at the new position, implicit dashpot
             nc = _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode,
                            w2_of, idx, nx, ny, ovl, fe, cc, es)
-            vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
-            if no_tension:
-                for _it in range(3):
-                    changed = False
-                    for k in range(nc):
-                        if on[k]:
-                            vn = -(vx * nx[k] + vy * ny[k])
-                            if fe[k] + cc[k] * vn < 0.0:
-                                on[k] = False
-                                changed = True
-                    if not changed:
-                        break
-                    vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
+            # one call site of the (inlined) kick; no_tension repeats it at most 3 times
+            n_kick = 0
+            while True:
+                vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
+                if not no_tension or n_kick == 3:
+                    break
+                n_kick += 1
+                changed = False
+                for k in range(nc):
+                    if on[k]:
+                        vn = -(vx * nx[k] + vy * ny[k])
+                        if fe[k] + cc[k] * vn < 0.0:
+                            on[k] = False
+                            changed = True
+                if not changed:
+                    break
             fx = 0.0
             fy = 0.0
             power_new = 0.0
