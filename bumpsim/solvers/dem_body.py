@@ -59,17 +59,22 @@ _JIT = dict(cache=True, error_model="numpy")
 
 @numba.njit(**_JIT)
 def _contacts(x, y, ox, oy, orad, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er,
-              stiff, damp, law, stiff_mode, tol,
+              stiff, damp, law, stiff_mode, tol, creach_max,
               cj, ca, cb, nx, ny, lev, lt, ovl, fe, cc, kk):
     """Contacts of the body (centre of mass (x, y), rotated disc offsets ox, oy, radii orad)
     with the base clumps lo[i]..hi[i]. ``tol`` > 0 also accepts pairs up to that relative gap
     (zero-overlap pairs, used once at the start). Per contact: base clump, body disc, base
     disc, normal, normal lever ``L = o_a × n``, tangential lever ``ρ_c·n = o_a·n − r_a`` (the
     contact point on the body disc's surface, SPEC §9.2), overlap, elastic force, dashpot
-    coefficient, stiffness. Returns the count, or -1 on overflow."""
+    coefficient, stiffness. Returns the count, or -1 on overflow. ``creach_max`` = the largest
+    ``creach``: a body higher than it (flight) passes no clump's test, and none is looked at."""
     nc = 0
     na = ox.shape[0]
-    for j in range(lo[i], hi[i] + 1):
+    j_end = hi[i] + 1
+    r_top = creach_max * (1.0 + tol)
+    if y * y >= r_top * r_top:
+        j_end = lo[i]
+    for j in range(lo[i], j_end):
         dxj = x - cx[j]
         rj = creach[j] * (1.0 + tol)
         if dxj > rj or dxj < -rj:
@@ -163,7 +168,7 @@ def _at_local_min(x, th, rotate, probe_x, probe_th, tilt, i, lo, hi, cx, creach,
     return True
 
 
-@numba.njit(**_JIT)
+@numba.njit(inline="always", **_JIT)
 def _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia, hdt, gxdt2, gydt2):
     """Closing kick with rotation: solve (M + Δt/2 C) u = M (u_half − g Δt/2 ŷ) + Δt/2 Σ F_e Jᵀ
     for u = (v_x, v_y, ω) (3×3 symmetric positive definite, Cramer's rule)."""
@@ -293,6 +298,9 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     hi_ = 0.5 * dt / inertia
     gxdt2, gydt2, w_x, w_y = gravity_terms(mass, gx, gy, dt)   # U = w_x Δx + w_y Δy
     no_tension = dashpot_mode == DASHPOT_NO_TENSION
+    creach_max = 0.0
+    for j in range(n):
+        creach_max = max(creach_max, creach[j])
     lever_max = 0.0
     for a in range(na):
         lever_max = max(lever_max, math.sqrt(bx[a] * bx[a] + by[a] * by[a]) + brad[a])
@@ -313,8 +321,8 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         i += 1
     # pairs touching (within round-off) at the start are not impacts
     n_prev = _contacts(x, y, ox, oy, brad, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er,
-                       stiff, damp, law, stiff_mode, 1e-9, cj, ca, cb, nx, ny, lev, lt, ovl, fe,
-                       cc, kk)
+                       stiff, damp, law, stiff_mode, 1e-9, creach_max, cj, ca, cb, nx, ny, lev,
+                       lt, ovl, fe, cc, kk)
     if n_prev < 0:
         n_prev = 0
     for k in range(n_prev):
@@ -324,8 +332,8 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         p_ny[k] = ny[k]
         p_lt[k] = lt[k]
     nc = _contacts(x, y, ox, oy, brad, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er,
-                   stiff, damp, law, stiff_mode, 0.0, cj, ca, cb, nx, ny, lev, lt, ovl, fe, cc,
-                   kk)
+                   stiff, damp, law, stiff_mode, 0.0, creach_max, cj, ca, cb, nx, ny, lev, lt,
+                   ovl, fe, cc, kk)
     if nc < 0:
         nc = 0
     fx = 0.0
@@ -412,8 +420,8 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             status = OFF_SUBSTRATE
         # ---- forces at the new position, implicit dashpot
         nc = _contacts(x, y, ox, oy, brad, i, lo, hi, cx, creach, cbound, cstart, ex, ey, er,
-                       stiff, damp, law, stiff_mode, 0.0, cj, ca, cb, nx, ny, lev, lt, ovl, fe,
-                       cc, kk)
+                       stiff, damp, law, stiff_mode, 0.0, creach_max, cj, ca, cb, nx, ny, lev,
+                       lt, ovl, fe, cc, kk)
         overflow = nc < 0
         if overflow:
             nc = 0
@@ -427,33 +435,30 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                                            p_nx, p_ny, p_lt, p_sl, nx, ny, lt, ovl, fe, law,
                                            shear_coef, shear_damp, friction, dt, vhx, vhy,
                                            whz, fs, sl, cs, diag)
-            vx, vy, w = closing_kick_shear(vhx, vhy, whz, nc, nx, ny, lev, lt, fe, cc, fs, cs,
-                                           on, mass, inertia, rotate, hdt, gxdt2, gydt2)
-        elif rotate:
-            vx, vy, w = _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia,
-                               hdt, gxdt2, gydt2)
-        else:
-            vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
-        if no_tension:
-            for _it in range(3):
-                changed = False
-                for k in range(nc):
-                    if on[k]:
-                        vn = -(vx * nx[k] + vy * ny[k] + w * lev[k])
-                        if fe[k] + cc[k] * vn < 0.0:
-                            on[k] = False
-                            changed = True
-                if not changed:
-                    break
-                if fric:
-                    vx, vy, w = closing_kick_shear(vhx, vhy, whz, nc, nx, ny, lev, lt, fe, cc,
-                                                   fs, cs, on, mass, inertia, rotate, hdt,
-                                                   gxdt2, gydt2)
-                elif rotate:
-                    vx, vy, w = _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass,
-                                       inertia, hdt, gxdt2, gydt2)
-                else:
-                    vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
+        # one call site per kick (inlined); no_tension repeats the kick at most 3 times
+        n_kick = 0
+        while True:
+            if fric:
+                vx, vy, w = closing_kick_shear(vhx, vhy, whz, nc, nx, ny, lev, lt, fe, cc, fs,
+                                               cs, on, mass, inertia, rotate, hdt, gxdt2,
+                                               gydt2)
+            elif rotate:
+                vx, vy, w = _kick3(vhx, vhy, whz, nc, nx, ny, lev, fe, cc, on, mass, inertia,
+                                   hdt, gxdt2, gydt2)
+            else:
+                vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
+            if not no_tension or n_kick == 3:
+                break
+            n_kick += 1
+            changed = False
+            for k in range(nc):
+                if on[k]:
+                    vn = -(vx * nx[k] + vy * ny[k] + w * lev[k])
+                    if fe[k] + cc[k] * vn < 0.0:
+                        on[k] = False
+                        changed = True
+            if not changed:
+                break
         fx = 0.0
         fy = 0.0
         tq = 0.0
