@@ -33,7 +33,11 @@ same order); the changes are:
   which runs as an inner loop between growths), so neither ``t_max/output_every`` nor the number
   of base discs sets the memory or the start-up cost of a run;
 - ``error_model='numpy'`` (no Python division-by-zero checks; a zero determinant or distance
-  gives inf/NaN, which the health check turns into ``status = unstable``).
+  gives inf/NaN, which the health check turns into ``status = unstable``);
+- the closing kick inlined from one call site (an out-of-line call sat on the step's critical
+  path), no division in a contact-free kick, no contact search above every disc's reach
+  (docs/performance.md §1b: a contact step is bound by its chain of square roots and the kick's
+  division; the rest of the step runs in its shadow).
 
 End of a run (docs/performance.md §4): ``rest`` when the body leans on at least two discs, is
 slower than ``rest_speed`` for ``rest_time`` and has less mechanical energy than the potential at
