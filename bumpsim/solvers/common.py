@@ -132,9 +132,15 @@ def close_collision(colls, pend, vx, e_beta):
 
 @numba.njit(**_JIT)
 def grow(a, rows):
-    """A copy of ``a`` with ``rows`` rows (>= its own), the new rows zero."""
+    """A copy of ``a`` with ``rows`` rows (>= its own), the new rows zero (the one growable
+    buffer of every kernel: both DEM kernels and the event kernel). An explicit copy, not
+    ``b[:a.shape[0]] = a``: numba 0.68 compiles slice assignment with its broadcasting checks
+    and their error-message string code, ~3.5 s of CPU per cold build (docs/performance.md
+    §6d); same values."""
     b = np.zeros((rows, a.shape[1]))
-    b[:a.shape[0]] = a
+    for i in range(a.shape[0]):
+        for j in range(a.shape[1]):
+            b[i, j] = a[i, j]
     return b
 
 

@@ -40,6 +40,7 @@ import numpy as np
 
 from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
 from .arc import ARC_DETACH, ARC_TURN, arc_next, arc_psi, arc_samples, arc_time
+from .common import grow
 from .flight import first_contact, hypot, reach_box
 
 # motion modes
@@ -56,20 +57,6 @@ _SEG_COLS = 8
 # ================================================================================================
 # The event loop
 # ================================================================================================
-@numba.njit(cache=True)
-def _grow(a, n_min):
-    if n_min <= a.shape[0]:
-        return a
-    b = np.zeros((max(2 * a.shape[0], n_min), a.shape[1]))
-    # an explicit copy, not ``b[:n] = a``: numba 0.68 compiles slice assignment with its
-    # broadcasting checks and their error-message string code, ~3.6 s of CPU per cold process
-    # (bench/results/compile_cost.md); same values
-    for i in range(a.shape[0]):
-        for j in range(a.shape[1]):
-            b[i, j] = a[i, j]
-    return b
-
-
 @numba.njit(cache=True)
 def _contact_mode(cx, R, th, g, x, y, vx, vy):
     """After a contact on a circle with zero normal velocity: SLIDE if ``N >= 0``
@@ -241,7 +228,8 @@ def event_kernel(env_cx, env_R, env_e, env_disc, env_xr, phi_lo, phi_hi, corner_
                     if e > 0:
                         n_cuts += 1
                 E_beta += dE
-                imps = _grow(imps, ni + 1)
+                if ni == imps.shape[0]:
+                    imps = grow(imps, 2 * ni)
                 imps[ni, 0] = t
                 imps[ni, 1] = x
                 imps[ni, 2] = env_disc[i] + 1
@@ -284,7 +272,8 @@ def event_kernel(env_cx, env_R, env_e, env_disc, env_xr, phi_lo, phi_hi, corner_
             status, stop = UNSTABLE, STOP_NON_FINITE
             break
         events += 1
-        segs = _grow(segs, ns + 1)
+        if ns == segs.shape[0]:
+            segs = grow(segs, 2 * ns)
         if mode == SLIDE:
             i = mode_arc
             cx, R = env_cx[i], env_R[i]
