@@ -165,6 +165,89 @@ def _jit_flags(dispatcher):
     return flags
 
 
+#: the module name numba's C helpers (``numba/pycc/modulemixin.c`` with ``_helperlib.c``, the
+#: typed-container and NRT sources) are compiled for, the same in every module (see
+#: :func:`_shared_mixins`)
+_MIXIN_NAME = "_bumpsim_aot"
+
+
+def _shared_mixins(cc, where: Path) -> None:
+    """Make ``cc`` link numba's C helper objects compiled once for the folder ``where`` instead
+    of compiling them for every module (gcc, ~3 s of CPU per module: a quarter of a kernel's
+    build; docs/performance.md §6d).
+
+    The helpers depend on the module's name only through ``PYCC_MODULE_NAME``, which names
+    two symbols of ``modulemixin.c`` (``pycc_init_<name>``, the function the module's
+    ``PyInit_`` calls, and an unused pointer); every module here gets them as
+    ``pycc_init__bumpsim_aot``, its init function pointed there (each module links its own
+    copy, as it already does for the helpers' other global symbols, ``NRT_*``,
+    ``numba_list_*``: extension modules are loaded ``RTLD_LOCAL``, so one module's symbols
+    never bind another's). The objects live in ``where/mixins-<hash>/`` (``where`` is keyed on
+    numba's and Python's versions, :func:`cache_key`; the hash covers the compiler command,
+    flags, macros and sources), compiled into a temporary folder and renamed (atomic); a lock
+    file makes a second process that needs them at the same time (the other compile job of
+    a workflow) wait for the first instead of compiling them again."""
+    defines = [(k, _MIXIN_NAME if k == "PYCC_MODULE_NAME" else v)
+               for k, v in cc._get_mixin_defines()]
+    sources = cc._get_mixin_sources()
+    include_dirs = cc._toolchain.get_python_include_dirs()
+    cflags = cc._get_extra_cflags()
+    compiler = cc._toolchain._compiler
+    recipe = json.dumps([defines, sources, include_dirs, cflags,
+                         getattr(compiler, "compiler_so", None)], default=str)
+    final = where / f"mixins-{hashlib.sha256(recipe.encode()).hexdigest()[:12]}"
+    manifest = final / "objects.json"
+
+    def objects(_build_dir):
+        if not manifest.is_file():
+            with _folder_lock(where / ".mixins.lock"):
+                if not manifest.is_file():
+                    _compile_mixins(cc, where, final, sources, include_dirs, defines, cflags)
+        return [str(final / rel) for rel in json.loads(manifest.read_text())]
+
+    cc._init_function = f"pycc_init_{_MIXIN_NAME}"
+    cc._compile_mixins = objects
+
+
+def _compile_mixins(cc, where, final, sources, include_dirs, defines, cflags) -> None:
+    import shutil
+    import tempfile
+
+    tmp = Path(tempfile.mkdtemp(prefix=".mixins-", dir=where))
+    try:
+        built = cc._toolchain.compile_objects(sources, str(tmp), include_dirs=include_dirs,
+                                              macros=defines, extra_cflags=cflags)
+        rel = [str(Path(o).resolve().relative_to(tmp.resolve())) for o in built]
+        (tmp / "objects.json").write_text(json.dumps(rel))
+        try:
+            os.replace(tmp, final)
+        except OSError:          # another process renamed its own first (no lock here)
+            if not (final / "objects.json").is_file():
+                raise
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+class _folder_lock:
+    """An exclusive ``flock`` on ``path`` (a no-op where there is no ``fcntl``)."""
+
+    def __init__(self, path: Path):
+        self.path = path
+
+    def __enter__(self):
+        self.fh = open(self.path, "a")
+        try:
+            import fcntl
+
+            fcntl.flock(self.fh, fcntl.LOCK_EX)
+        except (ImportError, OSError):
+            pass
+        return self
+
+    def __exit__(self, *exc):
+        self.fh.close()        # releases the lock
+
+
 def build(name: str, dispatcher, arg_lists, verbose=False) -> Path:
     """Build kernel ``name``'s AOT module from ``dispatcher`` with one export per distinct type
     key of ``arg_lists`` (argument tuples of real calls); returns the module's path."""
@@ -207,6 +290,7 @@ def build(name: str, dispatcher, arg_lists, verbose=False) -> Path:
     cc.output_dir = str(tmp)
     cc.target_cpu = "host"
     cc.verbose = verbose
+    _shared_mixins(cc, where)
     symbols = []
     for i, (_key, sig, _tail) in enumerate(exports):
         symbols.append(f"k{i}")
