@@ -51,7 +51,8 @@ def compile_kernels(names=None, use_aot=True, progress=None) -> dict:
     """Make every kernel of ``names`` (default: all of :data:`~bumpsim.solvers.kernels.KERNELS`)
     ready to run without compiling: build its AOT module (one export per argument signature
     the drivers pass, :func:`kernel_arguments`) if ``use_aot`` and none is built for this
-    machine and these sources, then run :data:`WARMUPS` through the real drivers (numba's JIT
+    machine and these sources (all of them in one build process, :func:`build_modules`), then
+    run :data:`WARMUPS` through the real drivers (numba's JIT
     compiles and caches whatever no AOT export covers). Cheap when all is built (a module load
     and a few short runs per kernel). Returns ``{name: {"seconds", "aot", "jit_calls",
     "error"}}`` (``aot``: module in use; ``jit_calls``: warm-up calls that needed the JIT)."""
@@ -60,15 +61,15 @@ def compile_kernels(names=None, use_aot=True, progress=None) -> dict:
         if n not in kernels.KERNELS:
             raise ValueError(f"unknown kernel {n!r} (known: {', '.join(kernels.KERNELS)})")
     report = {}
+    todo = [n for n in names if use_aot and aot.enabled() and not kernels.kernel(n).table
+            and aot.folder() is not None]
+    built = build_modules(todo) if todo else {}
     for n in names:
-        t0 = time.perf_counter()
+        t0 = time.perf_counter() - built.get(n, {}).get("seconds", 0.0)
         error = None
         k = kernels.kernel(n)
-        if use_aot and aot.enabled() and not k.table and aot.folder() is not None:
-            try:
-                aot.build(n, kernels.jit_kernel(n), kernel_arguments(n))
-            except Exception as exc:  # no C compiler, pycc gone, ...: the JIT remains
-                error = f"{type(exc).__name__}: {exc}"
+        if n in built:
+            error = built[n]["error"]
             k = kernels.reload(n)
         k.misses.clear()
         for item in WARMUPS[n]:
@@ -78,3 +79,62 @@ def compile_kernels(names=None, use_aot=True, progress=None) -> dict:
         if progress is not None:
             progress(n, report[n])
     return report
+
+
+def build_modules(names) -> dict:
+    """Build the AOT modules of kernels ``names`` in a process of their own
+    (:func:`bumpsim.solvers.aot.prepare_build_process`; one process for all of them, so the
+    callees they share are compiled once). Returns ``{name: {"seconds", "error"}}``; a build
+    process that fails gives every kernel its error (their JIT remains)."""
+    import json
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    package_root = str(Path(__file__).resolve().parents[1])     # these sources, not another
+    path = os.environ.get("PYTHONPATH")
+    env = dict(os.environ, PYTHONPATH=package_root + (os.pathsep + path if path else ""))
+    t0 = time.perf_counter()
+    try:
+        p = subprocess.run([sys.executable, "-m", "bumpsim.precompile", ",".join(names)],
+                           env=env, capture_output=True, text=True)
+    except OSError as exc:
+        error = f"AOT build process: {exc}"
+    else:
+        lines = p.stdout.strip().splitlines()
+        try:
+            report = json.loads(lines[-1]) if p.returncode == 0 and lines else None
+        except ValueError:
+            report = None
+        if isinstance(report, dict) and set(report) == set(names):
+            return report
+        tail = (p.stderr.strip().splitlines() or [""])[-1]
+        error = f"AOT build process failed (exit code {p.returncode}): {tail}"
+    return {n: {"seconds": (time.perf_counter() - t0) / len(names), "error": error}
+            for n in names}
+
+
+def _build_here(names) -> dict:
+    """The build process's work (:func:`build_modules`)."""
+    report = {}
+    try:
+        aot.prepare_build_process()
+    except Exception as exc:       # numba's internals differ: no module, the JIT remains
+        return {n: {"seconds": 0.0, "error": f"{type(exc).__name__}: {exc}"} for n in names}
+    for n in names:
+        t0 = time.perf_counter()
+        error = None
+        try:
+            aot.build(n, kernels.jit_kernel(n), kernel_arguments(n))
+        except Exception as exc:  # no C compiler, pycc gone, ...: the JIT remains
+            error = f"{type(exc).__name__}: {exc}"
+        report[n] = {"seconds": time.perf_counter() - t0, "error": error}
+    return report
+
+
+if __name__ == "__main__":
+    import json
+    import sys
+
+    print(json.dumps(_build_here(sys.argv[1].split(","))))

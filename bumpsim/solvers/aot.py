@@ -15,7 +15,8 @@ its CPU-target initialisation (~0.3-0.5 s) (issue 11; docs/performance.md §6b).
   hashes) and of this module (how they are built), the numba, llvmlite and Python versions, the platform and the CPU (``/proc/cpuinfo``
   model and flags). Any change of these selects another folder: a stale module is never
   loaded. Written to a temporary folder, then renamed (atomic; concurrent builds are safe).
-- **When**: built only by ``bumpsim compile`` (never implicitly: a build takes seconds).
+- **When**: built only by ``bumpsim compile`` (never implicitly: a build takes seconds), in a
+  process of its own that builds and does nothing else (:func:`prepare_build_process`).
   Without a built module, on another platform (no ``/proc/cpuinfo``), without a C compiler at
   build time, or with ``BUMPSIM_AOT=0``, the kernels run as before through numba's JIT (and
   its on-disk cache). A call whose argument types match none of the exported signatures
@@ -156,6 +157,43 @@ def load(name: str) -> dict | None:
 
 
 # ----------------------------------------------------------------------------- building
+def prepare_build_process() -> None:
+    """Configure numba in *this* process for AOT builds only: the process that runs
+    :func:`build` (``python -m bumpsim.precompile``, started by
+    :func:`bumpsim.precompile.compile_kernels`) and nothing else.
+
+    pycc compiles a kernel's jitted callees through their JIT dispatchers and links their IR
+    into the module; the JIT also gives each of them a CPython and a C entry point (wrapper
+    code lowered, optimised and compiled to machine code: ~15 % of a build) and writes them to
+    numba's cache. Neither is used by the module. Here the callees (everything lowered into a
+    JIT library; the kernel itself is lowered into pycc's library and keeps the entry point
+    the module exports) get no wrappers, and nothing is written to numba's cache (an entry
+    without a CPython entry point would crash a later process that calls the function from
+    Python). The callees' own code, and so the module's machine code, is unchanged (checked:
+    the disassembly of the modules is the same but for the numbering of constant labels).
+    numba 0.68's internals: if they differ this raises, and the build falls back to the JIT."""
+    from numba.core import caching, codegen, lowering
+
+    jit_library = codegen.JITCodeLibrary
+    cpython_wrapper = lowering.Lower.create_cpython_wrapper
+    cfunc_wrapper = lowering.Lower.create_cfunc_wrapper
+
+    def create_cpython_wrapper(self, release_gil=False):
+        if not isinstance(self.library, jit_library):
+            return cpython_wrapper(self, release_gil)
+
+    def create_cfunc_wrapper(self):
+        if not isinstance(self.library, jit_library):
+            return cfunc_wrapper(self)
+
+    def save_overload(self, sig, data):
+        return None
+
+    lowering.Lower.create_cpython_wrapper = create_cpython_wrapper
+    lowering.Lower.create_cfunc_wrapper = create_cfunc_wrapper
+    caching.Cache.save_overload = save_overload
+
+
 def _jit_flags(dispatcher):
     """The compiler flags numba's JIT uses for ``dispatcher`` (its ``@njit`` options)."""
     from numba.core import compiler
