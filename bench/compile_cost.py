@@ -25,6 +25,13 @@ few scenes (same arguments, interleaved, thread CPU time, median of 7; the AOT m
 built: ``bumpsim compile``) and checks the outputs are bitwise equal.
 
 Writes ``bench/results/compile_cost.json`` and ``compile_cost.md``.
+
+``--before REV`` measures instead the cold cost of ``bumpsim compile`` (the AOT build, as the
+workflow's compile jobs run it) of the sources at git revision ``REV`` (``git archive`` into a
+temporary folder) against this tree, interleaved (before, after, before, ...; ``--repeats``
+rounds, medians): per kernel alone (``--kernels NAME``, an empty cache each) and the workflow's
+two compile jobs started together on one empty cache (:data:`JOBS`: the CPU of both, the wall
+time of each). Writes ``compile_cost_ab.json`` and ``compile_cost_ab.md``.
 """
 from __future__ import annotations
 
@@ -232,6 +239,94 @@ def markdown(res, meta, census_rows, load_end, speeds=None) -> str:
     return "\n".join(lines)
 
 
+#: the workflow's two compile jobs (workflow/rules/common.smk, COMPILE_PARTS)
+JOBS = ("disc,body", "event,paper")
+
+
+def _cold_compiles(tree: Path, parts) -> list:
+    """``bumpsim compile --kernels P`` for every ``P`` of ``parts`` started together, with the
+    sources of ``tree`` and one empty cache: ``[{"wall", "cpu"}]`` per part (CPU: user + sys
+    of the process and of the processes it waited for, the AOT build process)."""
+    with tempfile.TemporaryDirectory(prefix="compile-ab-") as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONPATH=str(tree), CI="true")
+        code = ("import resource, subprocess, sys, time; t0 = time.perf_counter(); "
+                "p = subprocess.run([sys.executable, '-m', 'bumpsim.cli', 'compile', "
+                "'--kernels', sys.argv[1]], capture_output=True, text=True); "
+                "r = resource.getrusage(resource.RUSAGE_CHILDREN); "
+                "print(p.returncode, time.perf_counter() - t0, r.ru_utime + r.ru_stime); "
+                "print(p.stdout, p.stderr, file=sys.stderr)")
+        procs = [subprocess.Popen([sys.executable, "-c", code, part], env=env, cwd=cache,
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                 for part in parts]
+        out = []
+        for part, p in zip(parts, procs):
+            stdout, stderr = p.communicate()
+            rc, wall, cpu = stdout.split()
+            if rc != "0" or "AOT module" not in stderr:
+                raise RuntimeError(f"bumpsim compile --kernels {part} ({tree}): {stderr}")
+            out.append({"wall": float(wall), "cpu": float(cpu)})
+        return out
+
+
+def before_after(rev: str, names, repeats: int) -> dict:
+    """Cold ``bumpsim compile`` of revision ``rev`` against this tree, interleaved (module
+    doc): ``{"kernels": {name: {"before": [cpu...], "after": [...]}}, "jobs": {"before":
+    [[{wall, cpu} per job] per round], "after": ...}}``."""
+    import io
+    import tarfile
+
+    res = {"rev": rev, "kernels": {n: {"before": [], "after": []} for n in names},
+           "jobs": {"before": [], "after": []}}
+    with tempfile.TemporaryDirectory(prefix="compile-before-") as old:
+        tar = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
+                             capture_output=True).stdout
+        tarfile.open(fileobj=io.BytesIO(tar)).extractall(old)
+        trees = {"before": Path(old), "after": ROOT}
+        for i in range(repeats):
+            for name in names:
+                for which, tree in trees.items():
+                    res["kernels"][name][which].append(_cold_compiles(tree, [name])[0]["cpu"])
+                print(i, name, {k: v[-1] for k, v in res["kernels"][name].items()}, flush=True)
+            for which, tree in trees.items():
+                res["jobs"][which].append(_cold_compiles(tree, JOBS))
+                print(i, "jobs", which, res["jobs"][which][-1], flush=True)
+    return res
+
+
+def markdown_ab(res, meta, load_end) -> str:
+    import statistics as st
+
+    med = st.median
+    n = len(res["jobs"]["after"])
+    lines = ["# Cold `bumpsim compile` before/after (bench/compile_cost.py --before)\n",
+             f"{meta['cpu']}, {meta['logical_cpus']} logical CPUs (shared); load average "
+             f"{meta['load_average'][0]:.2f} at start, {load_end:.2f} at end. Before = "
+             f"revision `{res['rev']}`, after = this tree; {n} interleaved rounds, medians "
+             "(CPU = user + sys of the process and of the processes it waited for: the AOT "
+             "build process, gcc). An empty `NUMBA_CACHE_DIR` for every process (kernels "
+             "alone) or for each pair of jobs.\n"]
+    rows = []
+    for name, r in res["kernels"].items():
+        b, a = med(r["before"]), med(r["after"])
+        rows.append((name, f"{b:.1f}", f"{a:.1f}", f"{a / b:.2f}",
+                     " / ".join(f"{x:.1f}" for x in r["before"]),
+                     " / ".join(f"{x:.1f}" for x in r["after"])))
+    lines.append("## Each kernel alone (`bumpsim compile --kernels NAME`, cold)\n")
+    lines.append(md_table(["kernel", "before CPU (s)", "after CPU (s)", "after / before",
+                           "before, each round", "after, each round"], rows))
+    lines.append("\n## The workflow's two compile jobs started together on one empty cache\n")
+    rows = []
+    for which in ("before", "after"):
+        rounds = res["jobs"][which]
+        for j, part in enumerate(JOBS):
+            rows.append((which, f"`--kernels {part}`", f"{med(r[j]['cpu'] for r in rounds):.1f}",
+                         f"{med(r[j]['wall'] for r in rounds):.1f}"))
+        rows.append((which, "**both**", f"{med(sum(x['cpu'] for x in r) for r in rounds):.1f}",
+                     f"{med(max(x['wall'] for x in r) for r in rounds):.1f} (slower job)"))
+    lines.append(md_table(["", "job", "CPU (s)", "wall (s)"], rows))
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--kernels", default="disc,body,event,paper")
@@ -239,8 +334,17 @@ def main(argv=None):
                    help="a numba cache folder to list (e.g. filled by a whole reproduction)")
     p.add_argument("--speed", action="store_true",
                    help="also AOT vs JIT kernel speed (needs `bumpsim compile` done)")
+    p.add_argument("--before", metavar="REV", default=None,
+                   help="cold `bumpsim compile` of git revision REV against this tree")
+    p.add_argument("--repeats", type=int, default=3, help="rounds of --before")
     a = p.parse_args(argv)
     meta = machine()
+    if a.before:
+        res = before_after(a.before, a.kernels.split(","), a.repeats)
+        load_end = os.getloadavg()[0]
+        write_json({"machine": meta, "load_end": load_end, **res}, "compile_cost_ab.json")
+        write_text(markdown_ab(res, meta, load_end), "compile_cost_ab.md")
+        return
     names = a.kernels.split(",")
     speeds = speed() if a.speed else None
     res = measure(names)
