@@ -140,7 +140,7 @@ def _load_results(files) -> dict:
     from pathlib import Path
 
     from .record import check_result
-    from .result import open_result
+    from .result import open_shared
 
     datasets = {}
     for name in files:
@@ -148,7 +148,7 @@ def _load_results(files) -> dict:
         if not f.is_file():
             raise ValueError(f"{f}: no such file")
         try:
-            ds = open_result(f)
+            ds = open_shared(f)   # a gather job's figures read the same files
         except Exception as exc:  # netCDF4/xarray raise OSError, ValueError, ...
             raise ValueError(f"{f}: not a NetCDF file ({type(exc).__name__})") from None
         check_result(str(f), ds)
@@ -284,15 +284,15 @@ def _cmd_incline_report(args) -> int:
     from pathlib import Path
 
     from .experiments.incline import report
-    from .result import atomic_output, open_result, write_netcdf
+    from .result import atomic_output, open_shared, write_netcdf
 
     for f in [args.summary, *args.horizontal]:
         if not Path(f).is_file():
             raise ValueError(f"{f}: no such file")
-    ds = open_result(args.summary)
+    ds = open_shared(args.summary)   # the incline figures of the same job read them again
     if not ds.attrs.get("bumpsim_summary"):
         raise ValueError(f"{args.summary}: not a bumpsim summary")
-    md, tables = report(ds, [open_result(h) for h in args.horizontal])
+    md, tables = report(ds, [open_shared(h) for h in args.horizontal])
     with atomic_output(args.output) as tmp:
         Path(tmp).write_text(md)
     if args.nc:

@@ -429,3 +429,19 @@ def open_result(path) -> xr.Dataset:
 
     with xr.open_dataset(path, engine="netcdf4", decode_times=False) as ds:
         return ds.load()
+
+
+#: (resolved path, mtime, size) -> Dataset: the files :func:`open_shared` has read so far
+_SHARED: dict = {}
+
+
+def open_shared(path) -> xr.Dataset:
+    """:func:`open_result`, read once per process: the commands of one ``bumpsim chain`` (a
+    gather job's summaries, figures, tables and recordings) read the same run files, ~40 ms
+    each. The Dataset is cached by path, modification time and size (a rewritten file is read
+    again) and shared: callers must not modify it (``ds.copy()`` first)."""
+    st = Path(path).stat()
+    key = (str(Path(path).resolve()), st.st_mtime_ns, st.st_size)
+    if key not in _SHARED:
+        _SHARED[key] = open_result(path)
+    return _SHARED[key]

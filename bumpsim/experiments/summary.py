@@ -116,7 +116,7 @@ def concat_summaries(parts: list[xr.Dataset]) -> xr.Dataset:
 def summarize(paths, collision_index: int = 15, show_progress=True) -> xr.Dataset:
     """One summary from run files (``bumpsim run`` results) and/or summary files (``bumpsim
     batch`` / ``summarize`` outputs), concatenated along ``run`` in the given order."""
-    from ..result import open_result
+    from ..result import open_shared
 
     parts, records = [], []
 
@@ -127,7 +127,7 @@ def summarize(paths, collision_index: int = 15, show_progress=True) -> xr.Datase
 
     it = progress(paths, desc="summarize") if show_progress else paths
     for p in it:
-        ds = open_result(p)
+        ds = open_shared(p)   # read once per process (a gather job's figures read it too)
         if ds.attrs.get("bumpsim_summary"):
             flush()
             parts.append(with_batch(ds, Path(p).stem))
@@ -137,7 +137,8 @@ def summarize(paths, collision_index: int = 15, show_progress=True) -> xr.Datase
     if not parts:
         raise ValueError("summarize: no input files")
     parts = [with_batch(p, "") for p in parts]
-    return parts[0] if len(parts) == 1 else concat_summaries(parts)
+    # one part may be an input file's shared Dataset itself: a shallow copy is the caller's
+    return parts[0].copy() if len(parts) == 1 else concat_summaries(parts)
 
 
 def with_batch(ds: xr.Dataset, name: str) -> xr.Dataset:

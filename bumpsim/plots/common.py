@@ -12,8 +12,14 @@ import numpy as np  # noqa: E402
 #: name -> (function(inputs, fig_kwargs) -> Figure, one-line description)
 FIGURES: dict = {}
 
+#: the PNGs' resolution. The figure's own dpi is the same: text extents are cached per dpi,
+#: so a figure function's ``tight_layout`` and ``savefig`` then measure every label once
+DPI = 150
+#: zlib level of the PNGs: 1 encodes ~2x faster than Pillow's default 6, files ~5 % larger
+PNG_COMPRESS_LEVEL = 1
+
 plt.rcParams.update({
-    "figure.dpi": 110, "savefig.dpi": 150, "font.size": 10, "axes.grid": True,
+    "figure.dpi": DPI, "savefig.dpi": DPI, "font.size": 10, "axes.grid": True,
     "grid.alpha": 0.3, "axes.titlesize": 10, "legend.fontsize": 8, "legend.framealpha": 0.85,
 })
 
@@ -26,26 +32,18 @@ def figure(name: str, description: str):
     return deco
 
 
-#: (resolved path, mtime, size) -> Dataset: the files read so far in this process
-_LOADED: dict = {}
-
-
 def load(paths):
     """Open result/summary files fully into memory: list of ``(path, Dataset)``. A process
     that draws several figures from the same files (``bumpsim figure a,b,c``, the workflow's
-    gather jobs) reads each file once: the Datasets are cached by path, modification time and
-    size (a rewritten file is read again), and figure functions must not modify them."""
-    from ..result import open_result
+    gather jobs) reads each file once (:func:`bumpsim.result.open_shared`: cached by path,
+    modification time and size); figure functions must not modify the Datasets."""
+    from ..result import open_shared
 
     out = []
     for p in paths:
         if not Path(p).is_file():
             raise ValueError(f"{p}: no such file")
-        st = Path(p).stat()
-        key = (str(Path(p).resolve()), st.st_mtime_ns, st.st_size)
-        if key not in _LOADED:
-            _LOADED[key] = open_result(p)
-        out.append((Path(p), _LOADED[key]))
+        out.append((Path(p), open_shared(p)))
     return out
 
 
@@ -78,7 +76,8 @@ def save(fig, output) -> Path:
 
     try:
         with atomic_output(output) as tmp:
-            fig.savefig(tmp, format="png", bbox_inches="tight")
+            fig.savefig(tmp, format="png", bbox_inches="tight",
+                        pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     finally:
         plt.close(fig)
     return Path(output)
