@@ -13,7 +13,7 @@ import numpy as np  # noqa: E402
 FIGURES: dict = {}
 
 #: the PNGs' resolution. The figure's own dpi is the same: text extents are cached per dpi,
-#: so a figure function's ``tight_layout`` and ``savefig`` then measure every label once
+#: so :func:`save`'s ``tight_layout`` and ``savefig`` measure every label once
 DPI = 150
 #: zlib level of the PNGs: 1 encodes ~2x faster than Pillow's default 6, files ~5 % larger
 PNG_COMPRESS_LEVEL = 1
@@ -71,13 +71,17 @@ def scene_of(ds) -> dict:
 
 
 def save(fig, output) -> Path:
-    """Save a PNG atomically (:func:`bumpsim.result.atomic_output`) and close the figure."""
+    """Lay the figure out (``tight_layout``: labels, titles and the suptitle inside the figure
+    with a small pad), save it as a PNG atomically (:func:`bumpsim.result.atomic_output`) and
+    close it. One layout pass and one draw: ``bbox_inches="tight"`` would draw the figure twice
+    and make the PNG's size depend on its contents (~25 % more CPU per figure,
+    bench/gather.py)."""
     from ..result import atomic_output
 
     try:
+        fig.tight_layout()
         with atomic_output(output) as tmp:
-            fig.savefig(tmp, format="png", bbox_inches="tight",
-                        pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
+            fig.savefig(tmp, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     finally:
         plt.close(fig)
     return Path(output)

@@ -109,7 +109,6 @@ def fig_friction_budget(inputs):
     if runs:
         fig.suptitle("Coulomb friction on the validation scene — " + _setting(runs[0][2]),
                      fontsize=10)
-    fig.tight_layout()
     return fig
 
 
@@ -157,5 +156,4 @@ def fig_friction_incline(inputs):
         fig.suptitle(rf"incline {_slope(runs[0][2]):g}°, $v_0$ = {float(runs[0][2]['vx'][0]):g} "
                      rf"m/s, $\beta$ = {c['damping']:g} ({c['damping_mass']} mass), "
                      rf"$\beta_s$ = {c.get('shear_damping', 0.0):g}", fontsize=10)
-    fig.tight_layout()
     return fig

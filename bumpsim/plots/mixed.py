@@ -60,7 +60,6 @@ def fig_gaps(inputs):
         ax.set_title(f"Fig. 17 — {READ_LABEL.get(reading, reading)}\n(mean {g.mean():.2f} mm, "
                      f"sd {g.std():.2f} mm; gaps < 0 redrawn)")
         ax.legend()
-    fig.tight_layout()
     return fig
 
 
@@ -92,7 +91,6 @@ def fig_energy(inputs):
         ax.legend(title=t)
     fig.suptitle(f"Fig. 18 — dissipation at the {k}th collision vs mean collision angle "
                  r"($v_x^0$ = 0.5 m/s)")
-    fig.tight_layout()
     return fig
 
 

@@ -95,5 +95,4 @@ def fig_conventions(inputs):
     axes[0, -1].legend()
     fig.suptitle("Dashpot conventions: travel distance vs damping (uniform row, "
                  r"$r_j$ = 0.05 m, r = 0.3 m)")
-    fig.tight_layout()
     return fig

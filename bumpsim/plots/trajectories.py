@@ -60,7 +60,6 @@ def fig_damping(inputs):
             ax.set_title(f"({next(letters)}) " + r"$\beta_n$" + f" = {beta:g}, {what}")
             ax.legend()
     fig.suptitle(r"Fig. 8 — damping: $v_x^0$ = 0.5 m/s, r = 0.3 m, $r_j$ = 0.05 m", y=1.0)
-    fig.tight_layout()
     return fig
 
 
