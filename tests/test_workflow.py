@@ -235,7 +235,7 @@ def test_ci_nothing_to_rerun_and_one_value_reruns_its_dependents(ci_run):
     counts = job_counts(r.stdout + r.stderr)
     # the job of the trajectory experiments' runs, the one of their summaries and figures, and
     # what reads those summaries (the incline tables beside the level-line law, the table)
-    assert counts == {"simulate_trajectories": 1, "gather_trajectories": 1, "gather_incline": 1,
+    assert counts == {"simulate_trajectories": 1, "gather_trajectories_incline": 1,
                       "compare": 1, "benchmarks": 1, "all": 1}
 
 
@@ -246,8 +246,7 @@ def test_ci_job_plan(tmp_path):
     assert r.returncode == 0, r.stderr[-2000:]
     text = r.stdout + r.stderr
     counts = job_counts(text)
-    gathers = {f"gather_{g}" for g in ("trajectories", "extras", "gap_sweep", "conventions",
-                                       "mixed", "incline")}
+    gathers = {f"gather_{g}" for g in ("trajectories_incline", "extras", "sweeps")}
     assert set(counts) == ({"simulate_trajectories", "simulate_extras", "batch_gap_sweep_1",
                             "batch_conventions_1", "batch_mixed_1", "batch_mixed_2",
                             "batch_incline_1", "batch_incline_2", "work_precision", "compare",

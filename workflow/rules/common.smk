@@ -479,10 +479,15 @@ def compare_inputs() -> dict:
 RUN_GROUPS = {"trajectories": ["validation", "damping", "energy_loss", "energy_budget"],
               "extras": ["clumps", "friction", "incline", "mixed"]}
 
-#: group -> experiments whose summaries, figures and recordings one job makes (gather_<group>)
-GATHER_GROUPS = {"trajectories": ["validation", "damping", "energy_loss", "energy_budget"],
-                 "extras": ["clumps", "friction"], "gap_sweep": ["gap_sweep"],
-                 "conventions": ["conventions"], "mixed": ["mixed"], "incline": ["incline"]}
+#: group -> experiments whose summaries, figures and recordings one job makes (gather_<group>).
+#: Three jobs, not one per experiment: a gather process costs ~1.2 s of imports (xarray,
+#: matplotlib, rerun) before its first step (bench/gather.py). The incline's tables read the
+#: validation and damping summaries, so it is gathered with them; the sweeps' batches end
+#: together.
+GATHER_GROUPS = {"trajectories_incline": ["validation", "damping", "energy_loss",
+                                          "energy_budget", "incline"],
+                 "extras": ["clumps", "friction"],
+                 "sweeps": ["gap_sweep", "conventions", "mixed"]}
 
 
 def _chain(steps, bench) -> str:
