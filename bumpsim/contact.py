@@ -127,7 +127,8 @@ def restitution(damping: float, law: str = "hertz", dashpot: str = "full",
     A body of mass ``m`` hits a fixed disc; the dashpot uses ``m_c = mass_ratio · m``, so it acts
     on the body like a damping ratio ``β √mass_ratio`` (``mass_ratio = m_c/m``: 1 for
     ``damping_mass: body``, ``m_j/(m + m_j)`` for ``reduced``). The impact is integrated in
-    dimensionless form with an 8th-order adaptive scheme (rtol 1e-12), so ``e`` depends on the
+    dimensionless form with an 8th-order adaptive scheme (DOP853, rtol 1e-14;
+    :mod:`bumpsim.ode`, BLAS-free so the bits do not depend on the CPU), so ``e`` depends on the
     law, the modes and ``β √mass_ratio`` only — not on speed, radii or modulus (for Hertz this
     holds because the dashpot scales as ``δ^{1/4}``).
 
@@ -135,10 +136,10 @@ def restitution(damping: float, law: str = "hertz", dashpot: str = "full",
     ``exp(-π√1.2 β/√(1-1.2β²))`` (0 for β ≥ √(5/6)). ``no_tension`` has no closed form.
 
     Returns 0 when the body never leaves the contact (overdamped). Remembered per process
-    (a pure function of its arguments; one integration costs ~30 ms, and a batch of rigid runs
+    (a pure function of its arguments; one integration costs ~10 ms, and a batch of rigid runs
     asks for the same few values again and again).
     """
-    from scipy.integrate import solve_ivp
+    from bumpsim.ode import integrate_to_event
 
     if not (0.0 <= damping < 1.0):
         raise ValueError(f"damping = {damping!r}: must lie in [0, 1)")
@@ -152,24 +153,25 @@ def restitution(damping: float, law: str = "hertz", dashpot: str = "full",
         return 1.0
     rhs, total_force = _impact_rhs_factory(law_c, mode_c, beta)
 
-    def separated(_t, z):  # overlap back to zero
+    def separated(z):  # overlap back to zero
         return z[0]
-    separated.terminal = True
-    separated.direction = -1
 
-    def force_zero(_t, z):  # total force crosses zero while the overlap shrinks
+    def force_zero(z):  # total force crosses zero while the overlap shrinks
         return total_force(z) if z[1] < 0 else 1.0
-    force_zero.terminal = True
-    force_zero.direction = -1
 
-    events = [separated, force_zero] if no_tension else [separated]
-    # start slightly inside the contact with the series solution X ≈ τ, X' ≈ 1
-    t0 = 1e-9
-    sol = solve_ivp(rhs, (t0, 200.0), [t0, 1.0], method="DOP853", rtol=1e-12, atol=1e-15,
-                    events=events)
-    for ev_y in sol.y_events:
-        if len(ev_y):
-            return float(max(0.0, -ev_y[0][1]))
+    events = [(separated, -1), (force_zero, -1)] if no_tension else [(separated, -1)]
+    if law_c == LAW_HERTZ:
+        # X^{1/4} is not smooth at X = 0: start slightly inside the contact on the series
+        # solution X' ≈ 1 − 2β√a (4/5) τ^{5/4}, X ≈ τ − 2β√a (16/45) τ^{9/4} (next terms
+        # ~τ^{5/2}, below 1e-22 at τ = 1e-9)
+        t0 = 1e-9
+        c = 2.0 * beta * math.sqrt(1.5 if mode_c == STIFFNESS_TANGENT else 1.0)
+        z0 = (t0 - c * (16.0 / 45.0) * t0 ** 2.25, 1.0 - c * 0.8 * t0 ** 1.25)
+    else:
+        t0, z0 = 0.0, (0.0, 1.0)
+    fired, _t, z = integrate_to_event(rhs, t0, z0, 200.0, events, rtol=1e-14, atol=1e-20)
+    if fired is not None:
+        return float(max(0.0, -z[1]))
     # never separated within 200 dimensionless times: the overdamped creep back to δ = 0
     return 0.0
 

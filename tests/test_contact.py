@@ -28,12 +28,12 @@ def test_hertz_coefficient_equals_pfc_form():
 
 @pytest.mark.parametrize("beta", BETAS)
 def test_linear_full_recovers_closed_form(beta):
-    assert restitution(beta, "linear") == pytest.approx(kawaguchi_restitution(beta), abs=1e-4)
+    assert restitution(beta, "linear") == pytest.approx(kawaguchi_restitution(beta), abs=1e-13)
 
 
 @pytest.mark.parametrize("beta", BETAS)
 def test_hertz_tangent_full_recovers_closed_form(beta):
-    assert restitution(beta, "hertz") == pytest.approx(hertz_closed_form(beta), abs=1e-4)
+    assert restitution(beta, "hertz") == pytest.approx(hertz_closed_form(beta), abs=2e-13)
 
 
 def test_no_tension_restitution_exceeds_full():
