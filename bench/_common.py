@@ -81,8 +81,9 @@ def same_output(a, b) -> bool:
 
 
 def machine() -> dict:
-    """Facts that qualify the numbers: CPU, load, versions."""
-    import numba
+    """Facts that qualify the numbers: CPU, load, versions (numba's from its metadata: no
+    numba import)."""
+    from importlib.metadata import version
 
     cpu = platform.processor()
     try:
@@ -94,7 +95,7 @@ def machine() -> dict:
         pass
     return {"cpu": cpu, "logical_cpus": os.cpu_count(), "load_average": list(os.getloadavg()),
             "python": platform.python_version(), "numpy": np.__version__,
-            "numba": numba.__version__, "bumpsim": bumpsim.__version__,
+            "numba": version("numba"), "bumpsim": bumpsim.__version__,
             "date": time.strftime("%Y-%m-%d %H:%M:%S")}
 
 

@@ -27,8 +27,17 @@ Errors: ``err_S_stop = |S_stop − S_stop_ref|`` (m); ``rms_vx`` = RMS over S of
 its running maximum, i.e. the forward sweep of Fig. 7; the rocking in the last trough is left out)
 and linearly interpolated on 20 000 points of [0, min(max S, max S_ref)], from samples every
 2e-5 s (the interpolation floor is then ~1e-7 m/s); ``energy_residual`` = the run's
-``max |E_t − E_t(0)| / E_k(0)``. Wall time = time in the solver (kernel) of a second run with
-the default output (every 1e-3 s), median of 3 runs when a run is shorter than 1 s.
+``max |E_t − E_t(0)| / E_k(0)``. Wall time = time in the solver (kernel) of more runs with the
+default output (every 1e-3 s): the median of up to ``--repeats`` timed runs (default 3), fewer
+once the timed runs of the point add up to ``--timed-seconds`` (default 1 s): a cheap point is
+timed more often than a costly one, whose timing is steadier (the workflow: 5 and 0.1 s,
+config ``work_precision``). The runs are made without an xarray Dataset (the package's
+``result_fields``, the numbers a Dataset would hold).
+
+``--cache DIR`` keeps the runs whose numbers cannot change while the package's run-making
+sources, the versions and the CPU stay the same — the converged DEM reference and the event
+run with matched restitution (the model difference; ~1 s of scipy integrations of the
+restitution per mixed surface) — in ``DIR/<key>.npz``.
 
 Writes ``bench/results/work_precision.nc``, ``work_precision.png`` (see
 :func:`plot_work_precision`, usable by a workflow rule), ``work_precision.md``.
@@ -65,17 +74,29 @@ def _cfg(base, solver, output_every=OUTPUT_EVERY):
     return cfg
 
 
-def run_timed(base, solver, repeats=3):
-    """Run a scene twice over: with dense output (for the errors) and with the default output
-    (for the wall time = the solver's own, median of ``repeats`` if a run is < 1 s). The output
-    does not feed back into the dynamics; the two runs agree."""
-    ds = bumpsim.run(_cfg(base, solver))
-    timed = _cfg(base, solver, TIMED_OUTPUT_EVERY)
-    walls = [float(bumpsim.run(timed).attrs["wall_seconds"])]
-    if walls[0] < 1.0:
-        for _ in range(repeats - 1):
-            walls.append(float(bumpsim.run(timed).attrs["wall_seconds"]))
-    return ds, float(np.median(walls))
+def run(cfg):
+    """One run of a scene configuration, read as its Dataset would be (``r["S"].values``,
+    ``r.attrs``): :class:`bumpsim.result.RunFields` of its ``result_fields``, no xarray."""
+    from bumpsim.result import RunFields, result_fields
+    from bumpsim.solvers import simulate
+
+    scene = bumpsim.load_scene(cfg)
+    return RunFields(result_fields(scene, simulate(scene), provenance=False))
+
+
+def run_timed(base, solver, repeats=3, timed_seconds=1.0):
+    """Run a scene with dense output (for the errors) and time it with the default output
+    (the solver's own wall time): the median of up to ``repeats`` timed runs, stopping once
+    they add up to ``timed_seconds`` (at least one). The output does not feed back into the
+    dynamics; the runs agree."""
+    from bumpsim.solvers import simulate
+
+    ds = run(_cfg(base, solver))
+    timed = bumpsim.load_scene(_cfg(base, solver, TIMED_OUTPUT_EVERY))
+    walls = [float(simulate(timed).wall_seconds)]
+    while len(walls) < repeats and sum(walls) < timed_seconds:
+        walls.append(float(simulate(timed).wall_seconds))
+    return ds, float(np.median(walls)), len(walls)
 
 
 def first_passage(S, vx):
@@ -105,28 +126,29 @@ def rms_curves(curve, ref_curve, n=20000):
     return float(np.sqrt(np.mean((np.interp(grid, s, v) - np.interp(grid, s_ref, v_ref)) ** 2)))
 
 
-def record(rows, scene, method, dt, ds, wall, ref_name, ref_S, ref_curve, S_key="S_stop"):
+def record(rows, scene, method, dt, ds, wall, ref_name, ref_S, ref_curve, timed=1):
     S = float(ds.attrs["S_stop"])
     rows.append({"scene": scene, "method": method, "dt": dt, "wall_seconds": wall,
+                 "timed_runs": int(timed),
                  "steps": int(ds.attrs["steps"]), "status": ds.attrs["status"], "S_stop": S,
                  "err_S_stop": abs(S - ref_S), "rms_vx": rms_vx(ds, ref_curve),
                  "energy_residual": float(ds.attrs["energy_residual"]), "reference": ref_name})
     r = rows[-1]
-    print(f"  {scene:10s} {method:6s} dt={dt:9.3g} wall={wall:8.4f}s S={S:.9f} "
+    print(f"  {scene:10s} {method:6s} dt={dt:9.3g} wall={wall:8.4f}s (x{timed}) S={S:.9f} "
           f"errS={r['err_S_stop']:.2e} rms_vx={r['rms_vx']:.2e} eres={r['energy_residual']:.2e} "
           f"{r['status']}", flush=True)
 
 
-#: package files that cannot change a DEM run's numbers (left out of the reference's cache key)
+#: package files that cannot change a run's numbers (left out of the cache key)
 _NOT_IN_KEY = ("plots/", "experiments/", "record.py", "cli.py")
 
 
-def reference_key(base: dict, dt_ref: float) -> str:
-    """Cache key of a DEM reference run: SHA-256 of the scene, Δt, the dense output interval,
-    the sources of the package that make a run (every ``bumpsim/**/*.py`` and the scene schema
-    except plots, experiments, recordings and the CLI), the numpy/numba/llvmlite/Python
-    versions and the CPU model (numba compiles for the host CPU). Any change of these
-    invalidates the cached reference."""
+def run_key(cfg: dict) -> str:
+    """Cache key of a run: SHA-256 of its scene configuration (solver, Δt, output interval
+    included), the sources of the package that make a run (every ``bumpsim/**/*.py`` and the
+    scene schema except plots, experiments, recordings and the CLI), the
+    numpy/numba/llvmlite/Python versions and the CPU model (numba compiles for the host CPU).
+    Any change of these invalidates the cached run."""
     import hashlib
     import json
     import platform
@@ -136,7 +158,7 @@ def reference_key(base: dict, dt_ref: float) -> str:
     pkg = Path(bumpsim.__file__).resolve().parent
     h = hashlib.sha256()
     cpu = machine()["cpu"]
-    h.update(json.dumps({"scene": _cfg(base, {"dt": dt_ref}), "numpy": np.__version__,
+    h.update(json.dumps({"scene": cfg, "numpy": np.__version__,
                          "numba": version("numba"), "llvmlite": version("llvmlite"),
                          "python": platform.python_version(), "cpu": cpu},
                         sort_keys=True).encode())
@@ -147,6 +169,38 @@ def reference_key(base: dict, dt_ref: float) -> str:
     return h.hexdigest()[:20]
 
 
+def reference_key(base: dict, dt_ref: float) -> str:
+    """:func:`run_key` of the DEM reference of a scene at ``dt_ref``."""
+    return run_key(_cfg(base, {"dt": dt_ref}))
+
+
+def _cache_path(cfg, cache_dir):
+    from pathlib import Path
+
+    return Path(cache_dir) / f"{run_key(cfg)}.npz" if cache_dir else None
+
+
+def _cache_load(path):
+    """``(meta dict, (S, v_x) curve)`` of a cached run, or None."""
+    import json
+
+    if path is None or not path.is_file():
+        return None
+    with np.load(path) as z:
+        return json.loads(str(z["meta"])), (z["S"], z["vx"])
+
+
+def _cache_save(path, meta, curve):
+    import json
+
+    from bumpsim.result import atomic_output
+
+    if path is not None:
+        with atomic_output(path) as tmp:
+            with open(tmp, "wb") as fh:
+                np.savez(fh, S=curve[0], vx=curve[1], meta=json.dumps(meta))
+
+
 def reference(base: dict, dt_ref: float, ladder: dict, cache_dir=None) -> dict:
     """The converged DEM reference of a scene at ``dt_ref`` and its own error (Richardson,
     from the run at ``2 dt_ref``: the ladder's own when it has that step): what the table needs
@@ -154,46 +208,57 @@ def reference(base: dict, dt_ref: float, ladder: dict, cache_dir=None) -> dict:
     "err_S_stop", "rms_vx", "cached"}``. With ``cache_dir`` the result is kept in
     ``<cache_dir>/<key>.npz`` (:func:`reference_key`: scene, Δt, the run-making sources,
     versions, CPU) and reused while the key holds: the same numbers without the 5e-7 s runs."""
-    import json
-    from pathlib import Path
-
-    path = Path(cache_dir) / f"{reference_key(base, dt_ref)}.npz" if cache_dir else None
+    path = _cache_path(_cfg(base, {"dt": dt_ref}), cache_dir)
     twice = [dt for dt in ladder if abs(dt - 2 * dt_ref) <= 1e-12 * dt]
-    if path is not None and path.is_file():
-        with np.load(path) as z:
-            ref = json.loads(str(z["meta"]))
-            ref["curve"] = (z["S"], z["vx"])
+    hit = _cache_load(path)
+    if hit is not None:
+        ref, ref["curve"] = hit
         if twice:       # the partner is a ladder run (not cached): its numbers from it
             ref2 = ladder[twice[0]][0]
             ref["err_S_stop"] = abs(float(ref2.attrs["S_stop"]) - ref["S_stop"]) / 3
             ref["rms_vx"] = rms_vx(ref2, ref["curve"]) / 3
         ref["cached"] = str(path)
         return ref
-    ds = bumpsim.run(_cfg(base, {"dt": dt_ref}))
+    ds = run(_cfg(base, {"dt": dt_ref}))
     curve = first_passage(ds["S"].values, ds["vx"].values)
-    ref2 = ladder[twice[0]][0] if twice else bumpsim.run(_cfg(base, {"dt": 2 * dt_ref}))
+    ref2 = ladder[twice[0]][0] if twice else run(_cfg(base, {"dt": 2 * dt_ref}))
     ref = {"S_stop": float(ds.attrs["S_stop"]), "status": str(ds.attrs["status"]),
            "wall": float(ds.attrs["wall_seconds"]),
            "energy_residual": float(ds.attrs["energy_residual"]),
            "err_S_stop": abs(float(ref2.attrs["S_stop"]) - float(ds.attrs["S_stop"])) / 3,
            "rms_vx": rms_vx(ref2, curve) / 3,
            "computed": time.strftime("%Y-%m-%d %H:%M:%S"), "dt_ref": dt_ref}
-    if path is not None:
-        from bumpsim.result import atomic_output
-
-        with atomic_output(path) as tmp:
-            with open(tmp, "wb") as fh:
-                np.savez(fh, S=curve[0], vx=curve[1], meta=json.dumps(ref))
+    _cache_save(path, ref, curve)
     ref["curve"] = curve
     ref["cached"] = ""
     return ref
 
 
+def matched_event(base: dict, cache_dir=None) -> dict:
+    """The event run with matched restitution (the model difference to the converged DEM):
+    ``{"S_stop", "curve", "cached"}``, kept in the cache like :func:`reference` (its
+    restitution per base disc is a scipy integration each: ~1 s on a mixed surface, whose
+    base discs differ)."""
+    cfg = _cfg(base, {"method": "event", "restitution": "matched"})
+    path = _cache_path(cfg, cache_dir)
+    hit = _cache_load(path)
+    if hit is not None:
+        meta, curve = hit
+        return {**meta, "curve": curve, "cached": str(path)}
+    ds = run(cfg)
+    curve = first_passage(ds["S"].values, ds["vx"].values)
+    meta = {"S_stop": float(ds.attrs["S_stop"]), "computed": time.strftime("%Y-%m-%d %H:%M:%S")}
+    _cache_save(path, meta, curve)
+    return {**meta, "curve": curve, "cached": ""}
+
+
 def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None,
-            cache_dir=None):
+            cache_dir=None, repeats=3, timed_seconds=1.0):
     """Run the benchmark. ``dem_dts``, ``paper_dts``, ``dt_ref``, ``scenes`` (names of
     :data:`SCENES`) override the defaults (those of ``quick`` when it is set); ``cache_dir``:
-    keep the DEM references there (:func:`reference`)."""
+    keep the DEM references and the matched event runs there (:func:`reference`,
+    :func:`matched_event`); ``repeats``, ``timed_seconds``: the timing rule of
+    :func:`run_timed`."""
     if dem_dts is None:
         dem_dts = [1e-4, 1e-5, 1e-6] if quick else DEM_DTS
     if paper_dts is None:
@@ -201,15 +266,16 @@ def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None,
     if dt_ref is None:
         dt_ref = 2.5e-7 if quick else DT_REF
     dem_dts, paper_dts = list(dem_dts), list(paper_dts)
-    bumpsim.run(_cfg(SCENES["validation"], {"dt": 1e-4}))          # JIT warm-up
-    bumpsim.run(_cfg(SCENES["validation"], {"method": "paper"}))
+    timing = {"repeats": repeats, "timed_seconds": timed_seconds}
+    run(_cfg(SCENES["validation"], {"dt": 1e-4}))          # kernel load (AOT module or JIT)
+    run(_cfg(SCENES["validation"], {"method": "paper"}))
     rows, refs = [], {}
     for scene in scenes or list(SCENES):
         base = SCENES[scene]
         print(f"{scene}: DEM reference at dt = {dt_ref:g} s", flush=True)
         t0 = time.perf_counter()
         auto = setup.time_step(bumpsim.load_scene(_cfg(base, {})))
-        dem = {dt: run_timed(base, {"dt": dt}) for dt in dem_dts + [auto]}
+        dem = {dt: run_timed(base, {"dt": dt}, **timing) for dt in dem_dts + [auto]}
         ref = reference(base, dt_ref, {dt: dem[dt] for dt in dem_dts}, cache_dir)
         curve, ref_S = ref["curve"], ref["S_stop"]
         info = {"dt_ref": dt_ref, "S_stop_ref": ref_S, "status_ref": ref["status"],
@@ -220,36 +286,40 @@ def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None,
                 "ref_cached": ref["cached"]}
         print(f"  reference and DEM runs done in {time.perf_counter() - t0:.0f} s: {info}",
               flush=True)
-        for dt, (ds, wall) in dem.items():
+        for dt, (ds, wall, n) in dem.items():
             record(rows, scene, "dem_auto" if dt == auto else "dem", dt, ds, wall,
-                   f"dem dt={dt_ref:g}", ref_S, curve)
+                   f"dem dt={dt_ref:g}", ref_S, curve, n)
         # rigid: event (kawaguchi) is the reference of paper
-        ev, wall_ev = run_timed(base, {"method": "event"})
+        ev, wall_ev, n = run_timed(base, {"method": "event"}, **timing)
         ev_curve = first_passage(ev["S"].values, ev["vx"].values)
         ev_turn = float(ev.attrs["x_first_turn"]) - float(ev.attrs["x_start"])
         record(rows, scene, "event", float("nan"), ev, wall_ev, "event (itself)",
-               float(ev.attrs["S_stop"]), ev_curve)
+               float(ev.attrs["S_stop"]), ev_curve, n)
         for dt in paper_dts:
-            ds, wall = run_timed(base, {"method": "paper", "paper_dt": dt})
-            record(rows, scene, "paper", dt, ds, wall, "event x_first_turn", ev_turn, ev_curve)
+            ds, wall, n = run_timed(base, {"method": "paper", "paper_dt": dt}, **timing)
+            record(rows, scene, "paper", dt, ds, wall, "event x_first_turn", ev_turn, ev_curve,
+                   n)
         # model difference: converged DEM against event with matched restitution
-        evm = bumpsim.run(_cfg(base, {"method": "event", "restitution": "matched"}))
-        evm_curve = first_passage(evm["S"].values, evm["vx"].values)
+        evm = matched_event(base, cache_dir)
         info.update({"event_S_stop": float(ev.attrs["S_stop"]), "event_x_first_turn_S": ev_turn,
-                     "event_matched_S_stop": float(evm.attrs["S_stop"]),
-                     "model_diff_S_stop_dem_vs_event_matched":
-                         abs(ref_S - float(evm.attrs["S_stop"])),
-                     "model_diff_rms_vx_dem_vs_event_matched": rms_curves(curve, evm_curve),
+                     "event_matched_S_stop": evm["S_stop"],
+                     "event_matched_cached": evm["cached"],
+                     "model_diff_S_stop_dem_vs_event_matched": abs(ref_S - evm["S_stop"]),
+                     "model_diff_rms_vx_dem_vs_event_matched": rms_curves(curve, evm["curve"]),
                      "dt_auto": auto})
         refs[scene] = info
     return rows, refs
 
 
-def to_dataset(rows, refs, meta):
-    import xarray as xr
-
+def table_fields(rows, refs, meta, timing):
+    """The rows, the references and the machine as ``(data_vars, coords, attrs)``
+    (``bumpsim.result.write_fields`` writes them: the file xarray wrote before, without
+    xarray): dimension ``run``, a variable per column."""
+    rule = (f"median of up to {timing['repeats']} timed runs, fewer once they add up to "
+            f"{timing['timed_seconds']:g} s")
     units = {"dt": ("s", "time step (NaN: event-driven)"),
-             "wall_seconds": ("s", "wall time in the solver (median of 3 if < 1 s)"),
+             "wall_seconds": ("s", f"wall time in the solver ({rule})"),
+             "timed_runs": ("1", "timed runs behind wall_seconds"),
              "steps": ("1", "time steps (dem, paper) or events (event)"),
              "S_stop": ("m", "final displacement from the start"),
              "err_S_stop": ("m", "|S_stop - S_stop of the reference|"),
@@ -257,21 +327,31 @@ def to_dataset(rows, refs, meta):
              "energy_residual": ("1", "max |E_t - E_t(0)| / E_k(0) of the run")}
     data = {}
     for key in ("scene", "method", "status", "reference"):
-        data[key] = xr.Variable("run", np.array([r[key] for r in rows], dtype=object),
-                                attrs={"long_name": key})
+        data[key] = (("run",), np.array([r[key] for r in rows], dtype=object),
+                     {"long_name": key})
     for key, (u, ln) in units.items():
-        dtype = np.int64 if key == "steps" else np.float64
-        data[key] = xr.Variable("run", np.array([r[key] for r in rows], dtype=dtype),
-                                attrs={"units": u, "long_name": ln})
-    ds = xr.Dataset(data)
-    ds.attrs["title"] = "bumpsim work-precision benchmark (bench/work_precision.py)"
-    ds.attrs["description"] = __doc__
+        dtype = np.int64 if key in ("steps", "timed_runs") else np.float64
+        data[key] = (("run",), np.array([r[key] for r in rows], dtype=dtype),
+                     {"units": u, "long_name": ln})
+    attrs = {"title": "bumpsim work-precision benchmark (bench/work_precision.py)",
+             "description": __doc__, "timing_repeats": timing["repeats"],
+             "timing_timed_seconds": timing["timed_seconds"]}
     for scene, info in refs.items():
         for k, v in info.items():
-            ds.attrs[f"{scene}_{k}"] = v
+            attrs[f"{scene}_{k}"] = v
     for k, v in meta.items():
-        ds.attrs[f"machine_{k}"] = str(v)
-    return ds
+        attrs[f"machine_{k}"] = str(v)
+    return data, {}, attrs
+
+
+def read_table(nc_path):
+    """``(columns, attrs)`` of ``work_precision.nc``: name -> numpy array, global attributes."""
+    import netCDF4
+
+    with netCDF4.Dataset(nc_path) as nc:
+        nc.set_auto_mask(False)
+        cols = {k: np.asarray(v[...]) for k, v in nc.variables.items()}
+        return cols, {k: nc.getncattr(k) for k in nc.ncattrs()}
 
 
 def plot_work_precision(nc_path, png_path):
@@ -282,40 +362,38 @@ def plot_work_precision(nc_path, png_path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    import xarray as xr
 
-    with xr.open_dataset(nc_path) as ds:
-        ds = ds.load()
-    scenes = list(dict.fromkeys(ds["scene"].values.tolist()))
-    cols = [("err_S_stop", "|S_stop − S_ref| (m)", "model_diff_S_stop_dem_vs_event_matched"),
-            ("rms_vx", "RMS v_x(S) error (m/s)", "model_diff_rms_vx_dem_vs_event_matched"),
-            ("energy_residual", "energy residual (rel.)", None)]
+    cols, attrs = read_table(nc_path)
+    scenes = list(dict.fromkeys(cols["scene"].tolist()))
+    panels = [("err_S_stop", "|S_stop − S_ref| (m)", "model_diff_S_stop_dem_vs_event_matched"),
+              ("rms_vx", "RMS v_x(S) error (m/s)", "model_diff_rms_vx_dem_vs_event_matched"),
+              ("energy_residual", "energy residual (rel.)", None)]
     fig, axes = plt.subplots(len(scenes), 3, figsize=(14, 4.2 * len(scenes)), squeeze=False)
     floor = 1e-16
     for i, scene in enumerate(scenes):
-        sel = ds["scene"].values == scene
-        for j, (var, label, model_key) in enumerate(cols):
+        sel = cols["scene"] == scene
+        for j, (var, label, model_key) in enumerate(panels):
             ax = axes[i, j]
             for method, style in (("dem", "o-"), ("paper", "s-")):
-                m = sel & (ds["method"].values == method)
+                m = sel & (cols["method"] == method)
                 if m.any():
-                    x = ds["wall_seconds"].values[m]
-                    y = np.maximum(ds[var].values[m], floor)
+                    x = cols["wall_seconds"][m]
+                    y = np.maximum(cols[var][m], floor)
                     ax.loglog(x, y, style, label=method)
                     if method == "dem":
-                        for xx, yy, dt in zip(x, y, ds["dt"].values[m]):
+                        for xx, yy, dt in zip(x, y, cols["dt"][m]):
                             ax.annotate(f"{dt:.0e}", (xx, yy), fontsize=7,
                                         textcoords="offset points", xytext=(3, 3))
-            m = sel & (ds["method"].values == "dem_auto")
+            m = sel & (cols["method"] == "dem_auto")
             if m.any():
-                ax.loglog(ds["wall_seconds"].values[m], np.maximum(ds[var].values[m], floor),
+                ax.loglog(cols["wall_seconds"][m], np.maximum(cols[var][m], floor),
                           "k*", ms=12, label="dem, dt: auto (default)")
-            m = sel & (ds["method"].values == "event")
+            m = sel & (cols["method"] == "event")
             if m.any():
-                ax.axvline(float(ds["wall_seconds"].values[m][0]), color="C2", ls=":",
+                ax.axvline(float(cols["wall_seconds"][m][0]), color="C2", ls=":",
                            label="event (reference of paper)")
-            if model_key and f"{scene}_{model_key}" in ds.attrs:
-                v = float(ds.attrs[f"{scene}_{model_key}"])
+            if model_key and f"{scene}_{model_key}" in attrs:
+                v = float(attrs[f"{scene}_{model_key}"])
                 if v > 0:
                     ax.axhline(v, color="C3", ls="--", lw=1,
                                label="DEM vs event (matched e): model difference")
@@ -326,7 +404,7 @@ def plot_work_precision(nc_path, png_path):
             if i == 0 and j == 0:
                 ax.legend(fontsize=7)
     fig.suptitle("Work–precision: DEM against converged DEM (Δt = "
-                 f"{float(ds.attrs.get(f'{scenes[0]}_dt_ref', DT_REF)):g} s), paper against event "
+                 f"{float(attrs.get(f'{scenes[0]}_dt_ref', DT_REF)):g} s), paper against event "
                  f"(values below {floor:g} drawn at {floor:g})")
     fig.tight_layout()
     fig.savefig(png_path, dpi=120)
@@ -334,7 +412,7 @@ def plot_work_precision(nc_path, png_path):
     return png_path
 
 
-def markdown(rows, refs) -> str:
+def markdown(rows, refs, timing) -> str:
     out = ["# Work–precision (bench/work_precision.py)\n"]
     for scene, info in refs.items():
         out.append(f"\n## {scene}\n\nDEM reference Δt = {info['dt_ref']:g} s: S_stop = "
@@ -348,11 +426,16 @@ def markdown(rows, refs) -> str:
                    f"ΔS_stop = {info['model_diff_S_stop_dem_vs_event_matched']:.3g} m, RMS Δv_x "
                    f"= {info['model_diff_rms_vx_dem_vs_event_matched']:.3g} m/s. "
                    f"`dt: auto` = {info['dt_auto']:.3g} s.\n")
-        table = [(r["method"], f"{r['dt']:.3g}", f"{r['wall_seconds']:.4g}", f"{r['steps']:,}",
-                  f"{r['err_S_stop']:.2e}", f"{r['rms_vx']:.2e}", f"{r['energy_residual']:.2e}",
-                  r["status"]) for r in rows if r["scene"] == scene]
-        out.append(md_table(["method", "Δt (s)", "wall (s)", "steps", "error S_stop (m)",
-                             "RMS Δv_x (m/s)", "energy residual", "status"], table))
+        table = [(r["method"], f"{r['dt']:.3g}", f"{r['wall_seconds']:.4g}", r["timed_runs"],
+                  f"{r['steps']:,}", f"{r['err_S_stop']:.2e}", f"{r['rms_vx']:.2e}",
+                  f"{r['energy_residual']:.2e}", r["status"])
+                 for r in rows if r["scene"] == scene]
+        out.append(md_table(["method", "Δt (s)", "wall (s)", "timed runs", "steps",
+                             "error S_stop (m)", "RMS Δv_x (m/s)", "energy residual", "status"],
+                            table))
+    out.append(f"\nwall: time in the solver, the median of up to {timing['repeats']} runs with "
+               f"the default output, fewer once they add up to {timing['timed_seconds']:g} s "
+               "(timed runs: how many).\n")
     return "\n".join(out)
 
 
@@ -373,25 +456,35 @@ def main(argv=None):
     p.add_argument("--scenes", nargs="+", choices=list(SCENES), metavar="SCENE",
                    help=f"scenes to run (default all: {' '.join(SCENES)})")
     p.add_argument("--cache", metavar="DIR",
-                   help="keep the DEM reference runs in DIR and reuse them while their key "
-                        "(scene, Δt, the sources that make a run, versions, CPU) holds")
+                   help="keep the DEM reference runs and the matched event runs in DIR and "
+                        "reuse them while their key (scene, Δt, the sources that make a run, "
+                        "versions, CPU) holds")
+    p.add_argument("--repeats", type=int, default=3, metavar="N",
+                   help="time each point up to N times (the median; default 3) ...")
+    p.add_argument("--timed-seconds", type=float, default=1.0, metavar="S",
+                   help="... stopping once its timed runs add up to S seconds (default 1)")
     p.add_argument("--nc", default=str(RESULTS / "work_precision.nc"))
     p.add_argument("--png", default=str(RESULTS / "work_precision.png"))
     p.add_argument("--md", help="Markdown table (default bench/results/work_precision.md)")
     a = p.parse_args(argv)
+    if a.repeats < 1 or not a.timed_seconds >= 0:
+        p.error(f"--repeats {a.repeats} / --timed-seconds {a.timed_seconds}: need N >= 1, "
+                "S >= 0")
     nc, png = a.nc, a.png
     if not a.plot_only:
         from pathlib import Path
 
-        from bumpsim.result import write_netcdf
+        from bumpsim.result import atomic_output, write_fields
 
-        rows, refs = measure(a.quick, a.dem_dt, a.paper_dt, a.dt_ref, a.scenes, a.cache)
-        ds = to_dataset(rows, refs, machine())
-        write_netcdf(ds, nc)
+        timing = {"repeats": a.repeats, "timed_seconds": a.timed_seconds}
+        rows, refs = measure(a.quick, a.dem_dt, a.paper_dt, a.dt_ref, a.scenes, a.cache,
+                             **timing)
+        write_fields(table_fields(rows, refs, machine(), timing), nc)
         if a.md:
-            Path(a.md).write_text(markdown(rows, refs))
+            with atomic_output(a.md) as tmp:
+                Path(tmp).write_text(markdown(rows, refs, timing))
         else:
-            write_text(markdown(rows, refs), "work_precision.md")
+            write_text(markdown(rows, refs, timing), "work_precision.md")
     plot_work_precision(nc, png)
     print(f"wrote {nc}, {png}")
 

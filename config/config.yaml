@@ -129,6 +129,10 @@ work_precision:          # SPEC §7 / issue 7: results/work_precision/, figures/
   # bench/work_precision.py alone: dt_ref 2.5e-8 and Δt down to 1e-7 (minutes)
   dt_ref: 5.0e-7
   scenes: [validation, mixed]
+  # wall time of a point: the median of up to `repeats` timed runs, fewer once they add up to
+  # `timed_seconds` (a 0.2 s run is timed once, a 5 ms run 5 times; the bench alone: 3 and 1 s)
+  repeats: 5
+  timed_seconds: 0.1
 
 incline:                 # SPEC §9 / issue 12: inclined lines (docs/incline.md); DEM unless said
   damping: 0.9           # beta of every incline run

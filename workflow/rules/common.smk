@@ -384,6 +384,7 @@ def work_precision_args() -> str:
     return " ".join([f"--dem-dt {' '.join(map(str, w['dem_dt']))}",
                      f"--paper-dt {' '.join(map(str, w['paper_dt']))}",
                      f"--dt-ref {w['dt_ref']}", f"--scenes {' '.join(w['scenes'])}",
+                     f"--repeats {w['repeats']}", f"--timed-seconds {w['timed_seconds']}",
                      f"--cache {RES}/cache/work_precision"])
 
 

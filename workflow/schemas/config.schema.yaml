@@ -259,6 +259,8 @@ properties:
         uniqueItems: true
         items: {enum: [validation, mixed]}
         default: [validation, mixed]
+      repeats: {type: integer, minimum: 1, default: 5, description: "time each point up to this many times (the median) ..."}
+      timed_seconds: {type: number, minimum: 0, default: 0.1, description: "... stopping once its timed runs add up to this many seconds (bench/work_precision.py --repeats, --timed-seconds)"}
   incline:
     type: object
     additionalProperties: false
