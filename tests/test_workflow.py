@@ -266,6 +266,37 @@ def test_ci_job_plan(tmp_path):
             assert trapped == ("solver.method=dem" in step and "/incline/" not in step), step
 
 
+def _priorities(text: str) -> dict:
+    """rule -> priority of the jobs of a dry run (Snakemake prints non-zero ones)."""
+    out, rule = {}, None
+    for line in text.splitlines():
+        if m := re.match(r"(?:local)?rule (\w+):", line):
+            rule = m[1]
+            out[rule] = 0
+        elif (m := re.match(r"\s+priority: (-?\d+)", line)) and rule:
+            out[rule] = int(m[1])
+    return out
+
+
+def test_ci_job_order(tmp_path):
+    """The job order of docs/workflow.md: compile first, then the single runs, the incline
+    batches, the mixed batches, the other sweeps; work_precision early while its reference
+    cache is empty, last once it holds runs."""
+    r = snakemake("-n", "--forceall", "--directory", tmp_path, "--configfile", CI_CONFIG)
+    assert r.returncode == 0, r.stderr[-2000:]
+    p = _priorities(r.stdout + r.stderr)
+    assert p["compile_dem"] == p["compile_rigid"] == 100
+    assert p["simulate_trajectories"] == p["simulate_extras"] == 60
+    assert p["batch_incline_1"] == 40 and p["batch_mixed_1"] == 30
+    assert p["batch_gap_sweep_1"] == p["batch_conventions_1"] == 20
+    assert p["work_precision"] == 45
+    cache = tmp_path / "results" / "cache" / "work_precision"
+    cache.mkdir(parents=True)
+    (cache / "0123.npz").write_bytes(b"")
+    r = snakemake("-n", "--forceall", "--directory", tmp_path, "--configfile", CI_CONFIG)
+    assert r.returncode == 0 and _priorities(r.stdout + r.stderr)["work_precision"] == 0
+
+
 def test_ci_report_builds(ci_run):
     work, _ = ci_run
     out = work / "results" / "report.html"

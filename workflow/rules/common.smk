@@ -377,6 +377,15 @@ WORK_PRECISION = {"nc": f"{RES}/work_precision/work_precision.nc",
                   "png": f"{RES}/figures/work_precision.png"}
 
 
+def work_precision_priority() -> int:
+    """Early (``work_precision_cold``) while its reference cache holds no run yet (it then
+    computes the 5e-7 s DEM references, ~10 s), else last (``work_precision``: ~5 s that fill
+    the cores at the end). A stale cache (changed sources) only costs a longer tail."""
+    cache = Path(RES) / "cache" / "work_precision"
+    warm = cache.is_dir() and any(cache.glob("*.npz"))
+    return PRIORITY["work_precision" if warm else "work_precision_cold"]
+
+
 def work_precision_args() -> str:
     w = C["work_precision"]
     if w["dt_ref"] >= min(w["dem_dt"]):
@@ -524,22 +533,37 @@ def _deal(exp) -> list:
     return [sorted(p, key=cases.index) for p in parts if p]
 
 
+#: Snakemake starts the ready job of highest priority whenever a core is free (among equal
+#: priorities its solver picks any). The order below puts the heads of the longest chains of
+#: jobs first (bench/job_plan.py replays the plan with measured costs, docs/workflow.md "Job
+#: order"): the compile jobs; the single runs, whose gather jobs feed the incline's gather job
+#: and the paper table; the incline batches (their gather is the deepest); the mixed batches;
+#: the shorter sweeps. work_precision (report.smk) fills the cores at the end when its
+#: reference cache holds runs, and starts early when it must compute them (~10 s more).
+PRIORITY = {"compile": 100, "simulate": 60, "batch_incline": 40, "batch_mixed": 30,
+            "batch": 20, "work_precision": 0, "work_precision_cold": 45}
+
+
 def _sim_jobs() -> dict:
-    """job (rule) name -> {runs: [experiments], batches: [(experiment, case)], log, bench}."""
+    """job (rule) name -> {runs: [experiments], batches: [(experiment, case)], log, bench,
+    priority}."""
     jobs = {}
     for group, exps in RUN_GROUPS.items():
         exps = [e for e in exps if ENABLED.get(e) and run_cases(e)]
         if exps:
             jobs[f"simulate_{group}"] = {"runs": exps, "batches": [],
                                          "log": f"{LOG}/simulate/{group}.log",
-                                         "bench": f"{BENCH}/simulate/{group}.tsv"}
+                                         "bench": f"{BENCH}/simulate/{group}.tsv",
+                                         "priority": PRIORITY["simulate"]}
     for exp in BATCHES:
         if not ENABLED.get(exp):
             continue
         for k, part in enumerate(_deal(exp), 1):
             jobs[f"batch_{exp}_{k}"] = {"runs": [], "batches": [(exp, c) for c in part],
                                         "log": f"{LOG}/batch/{exp}/{k}.log",
-                                        "bench": f"{BENCH}/batch/{exp}/{k}.tsv"}
+                                        "bench": f"{BENCH}/batch/{exp}/{k}.tsv",
+                                        "priority": PRIORITY.get(f"batch_{exp}",
+                                                                 PRIORITY["batch"])}
     return jobs
 
 

@@ -41,6 +41,7 @@ rule work_precision:
         f"{LOG}/work_precision/work_precision.log",
     benchmark:
         f"{BENCH}/work_precision/work_precision.tsv"
+    priority: work_precision_priority()
     conda:
         ENV
     shell:

@@ -26,7 +26,7 @@ for _part, _kernels in COMPILE_PARTS.items():
             cli=BUMPSIM,
         log:
             f"{LOG}/compile/{_part}.log",
-        priority: 100
+        priority: PRIORITY["compile"]
         conda:
             ENV
         shell:
@@ -49,6 +49,7 @@ for _name, _job in SIM_JOBS.items():
             command=sim_command(_job),
         log:
             _job["log"],
+        priority: _job["priority"]
         conda:
             ENV
         shell:
