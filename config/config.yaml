@@ -33,12 +33,14 @@ scene: {}
 # steps); [] runs every one to rest.
 end_trapped: [gap_sweep, mixed, conventions]
 
-# At most this many jobs (one process each) share the batches of a sweep experiment: a process
-# costs ~1 s before its first step, a job uses one core (docs/workflow.md, "Jobs").
+# At most this many jobs (one process each) share the batches of a sweep experiment: a batch
+# process costs ~0.3-0.5 s before its first step, a job uses one core; with the job order of
+# common.smk (PRIORITY) fewer, longer jobs pack the two cores as well (bench/job_plan.py,
+# docs/workflow.md "Jobs", "Job order"). Raise them on a cluster.
 jobs:
   gap_sweep: 1           # 4 batches (one per r-bar), 44 runs
-  conventions: 2         # 6 batches (DEM and event per v0)
-  mixed: 4               # the 10 chunks of `mixed.chunk` samples
+  conventions: 1         # 6 batches (DEM and event per v0)
+  mixed: 2               # the 10 chunks of `mixed.chunk` samples
   incline: 2             # 7 batches (vbar, independence, level, trapping, phase per v0, random)
 
 # --- experiments -------------------------------------------------------------------------------

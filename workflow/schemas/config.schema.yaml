@@ -79,8 +79,8 @@ properties:
     default: {}
     properties:
       gap_sweep: {type: integer, minimum: 1, default: 1}
-      conventions: {type: integer, minimum: 1, default: 2}
-      mixed: {type: integer, minimum: 1, default: 4}
+      conventions: {type: integer, minimum: 1, default: 1}
+      mixed: {type: integer, minimum: 1, default: 2}
       incline: {type: integer, minimum: 1, default: 2}
 
   validation:
