@@ -51,12 +51,19 @@ def plan(tree: Path, work: Path, cache: Path) -> list[tuple[str, str]]:
                                    check=True).stdout)
     dry = subprocess.run(base + ["-n", "-p"], env=env, capture_output=True, text=True,
                          check=True).stdout
-    shell, jobid = {}, None
+    shell, files, jobid, pending = {}, defaultdict(list), None, []
     for line in dry.splitlines():
-        if m := re.match(r"\s+jobid: (\d+)", line):
+        if m := re.match(r"\s+(output|log|benchmark): (.*)", line):
+            pending += [f.strip() for f in m[2].split(",")]
+        elif m := re.match(r"\s+jobid: (\d+)", line):
             jobid = int(m[1])
+            files[jobid] += pending
+            pending = []
         elif line.startswith("Shell command: ") and jobid is not None:
             shell[jobid] = line[len("Shell command: "):]
+    for fs in files.values():          # Snakemake makes the folders of a job's outputs
+        for f in fs:
+            (work / f).parent.mkdir(parents=True, exist_ok=True)
     rule = {n["value"]["jobid"]: n["value"]["rule"] for n in d3["nodes"]}
     deps = defaultdict(set)
     for e in d3["edges"]:
