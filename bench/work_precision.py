@@ -35,9 +35,12 @@ config ``work_precision``). The runs are made without an xarray Dataset (the pac
 ``result_fields``, the numbers a Dataset would hold).
 
 ``--cache DIR`` keeps the runs whose numbers cannot change while the package's run-making
-sources, the versions and the CPU stay the same — the converged DEM reference and the event
+sources, the versions and the CPU stay the same — the converged DEM reference, the event
 run with matched restitution (the model difference; ~1 s of scipy integrations of the
-restitution per mixed surface) — in ``DIR/<key>.npz``.
+restitution per mixed surface) and every point's dense-output run (its errors, steps, status:
+what the table shows of it besides the wall time) — in ``DIR/<key>.npz``. The wall times are
+always measured (the timed runs), and each timed run's steps and status are checked against
+its dense run's.
 
 Writes ``bench/results/work_precision.nc``, ``work_precision.png`` (see
 :func:`plot_work_precision`, usable by a workflow rule), ``work_precision.md``.
@@ -57,6 +60,9 @@ DEM_DTS = [1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6, 5e-7, 2e-7, 1e-7]
 PAPER_DTS = [1e-3, 5e-4, 2e-4, 1e-4, 5e-5, 2e-5, 1e-5, 5e-6, 2e-6, 1e-6]
 OUTPUT_EVERY = 2e-5        # dense samples for the error measures
 TIMED_OUTPUT_EVERY = 1e-3  # the default, for the timed runs
+PNG_DPI = 120
+#: zlib level of the PNG (as bumpsim.plots.common: ~2x faster to encode than 6, ~5 % larger)
+PNG_COMPRESS_LEVEL = 1
 
 SCENES = {
     "validation": {"contact": {"damping": 0.5}, "start": {"vx": 0.5}},
@@ -84,16 +90,60 @@ def run(cfg):
     return RunFields(result_fields(scene, simulate(scene), provenance=False))
 
 
-def run_timed(base, solver, repeats=3, timed_seconds=1.0):
-    """Run a scene with dense output (for the errors) and time it with the default output
-    (the solver's own wall time): the median of up to ``repeats`` timed runs, stopping once
-    they add up to ``timed_seconds`` (at least one). The output does not feed back into the
-    dynamics; the runs agree."""
+class DenseRun:
+    """What the table needs of a dense-output run: ``attrs`` (:data:`DENSE_ATTRS` of the run's
+    attributes) and ``curve``, its first-passage ``(S, v_x)`` (:func:`first_passage`);
+    ``cached``: the cache file it came from ("" if it was run here)."""
+
+    def __init__(self, attrs: dict, curve, cached: str = ""):
+        self.attrs, self.curve, self.cached = attrs, curve, cached
+
+
+#: the attributes of a dense run the table reads (x_first_turn: event runs only)
+DENSE_ATTRS = ("S_stop", "steps", "status", "energy_residual", "x_first_turn", "x_start")
+
+
+def dense_run(cfg: dict, cache_dir=None) -> DenseRun:
+    """The run of ``cfg`` with dense output (the errors are measured on it), kept in the cache
+    like the references (:func:`run_key`: the scene with its solver, Δt and output interval,
+    the run-making sources, versions, CPU): a dense run's numbers cannot change while the key
+    holds; only its wall time would, and the table's wall times come from the timed runs."""
+    path = _cache_path(cfg, cache_dir)
+    hit = _cache_load(path)
+    if hit is not None:
+        return DenseRun(hit[0], hit[1], str(path))
+    ds = run(cfg)
+    attrs = {}
+    for k in DENSE_ATTRS:
+        if k in ds.attrs:
+            v = ds.attrs[k]
+            attrs[k] = str(v) if isinstance(v, str) else int(v) if k == "steps" else float(v)
+    out = DenseRun(attrs, first_passage(ds["S"].values, ds["vx"].values))
+    _cache_save(path, {**attrs, "computed": time.strftime("%Y-%m-%d %H:%M:%S")}, out.curve)
+    return out
+
+
+def run_timed(base, solver, repeats=3, timed_seconds=1.0, cache_dir=None):
+    """Run a scene with dense output (for the errors; :func:`dense_run`, from ``cache_dir``
+    when it holds the run) and time it with the default output (the solver's own wall time):
+    the median of up to ``repeats`` timed runs, stopping once they add up to
+    ``timed_seconds`` (at least one). The output does not feed back into the dynamics: the
+    timed runs take the dense run's steps to its status, which is checked (a cached run that
+    does not agree is run again)."""
     from bumpsim.solvers import simulate
 
-    ds = run(_cfg(base, solver))
+    cfg = _cfg(base, solver)
+    ds = dense_run(cfg, cache_dir)
     timed = bumpsim.load_scene(_cfg(base, solver, TIMED_OUTPUT_EVERY))
-    walls = [float(simulate(timed).wall_seconds)]
+    first = simulate(timed)
+    if (first.steps, first.status) != (ds.attrs["steps"], ds.attrs["status"]):
+        if ds.cached:
+            ds = dense_run(cfg)           # a stale cache file: run it here (not saved)
+        if (first.steps, first.status) != (ds.attrs["steps"], ds.attrs["status"]):
+            raise RuntimeError(f"{cfg}: the timed run ({first.steps} steps, {first.status}) "
+                               f"differs from the dense run ({ds.attrs['steps']}, "
+                               f"{ds.attrs['status']})")
+    walls = [float(first.wall_seconds)]
     while len(walls) < repeats and sum(walls) < timed_seconds:
         walls.append(float(simulate(timed).wall_seconds))
     return ds, float(np.median(walls)), len(walls)
@@ -111,8 +161,11 @@ def first_passage(S, vx):
 
 
 def rms_vx(ds, ref_curve, n=20000):
-    """RMS of v_x(S) − v_x,ref(S) over the common forward range (first passage)."""
-    return rms_curves(first_passage(ds["S"].values, ds["vx"].values), ref_curve, n)
+    """RMS of v_x(S) − v_x,ref(S) over the common forward range (first passage); ``ds`` a run
+    (:func:`run`) or a :class:`DenseRun`."""
+    curve = ds.curve if isinstance(ds, DenseRun) else first_passage(ds["S"].values,
+                                                                    ds["vx"].values)
+    return rms_curves(curve, ref_curve, n)
 
 
 def rms_curves(curve, ref_curve, n=20000):
@@ -266,9 +319,10 @@ def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None,
     if dt_ref is None:
         dt_ref = 2.5e-7 if quick else DT_REF
     dem_dts, paper_dts = list(dem_dts), list(paper_dts)
-    timing = {"repeats": repeats, "timed_seconds": timed_seconds}
-    run(_cfg(SCENES["validation"], {"dt": 1e-4}))          # kernel load (AOT module or JIT)
-    run(_cfg(SCENES["validation"], {"method": "paper"}))
+    timing = {"repeats": repeats, "timed_seconds": timed_seconds, "cache_dir": cache_dir}
+    for solver in ({"dt": 1e-4}, {"method": "paper"}, {"method": "event"}):
+        # kernel load (AOT module or JIT) before the first timed run: 0.1 s of simulated time
+        run(_cfg(SCENES["validation"], {**solver, "t_max": 0.1}, TIMED_OUTPUT_EVERY))
     rows, refs = [], {}
     for scene in scenes or list(SCENES):
         base = SCENES[scene]
@@ -276,6 +330,7 @@ def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None,
         t0 = time.perf_counter()
         auto = setup.time_step(bumpsim.load_scene(_cfg(base, {})))
         dem = {dt: run_timed(base, {"dt": dt}, **timing) for dt in dem_dts + [auto]}
+        dense = [d for d, _, _ in dem.values()]
         ref = reference(base, dt_ref, {dt: dem[dt] for dt in dem_dts}, cache_dir)
         curve, ref_S = ref["curve"], ref["S_stop"]
         info = {"dt_ref": dt_ref, "S_stop_ref": ref_S, "status_ref": ref["status"],
@@ -291,12 +346,14 @@ def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None,
                    f"dem dt={dt_ref:g}", ref_S, curve, n)
         # rigid: event (kawaguchi) is the reference of paper
         ev, wall_ev, n = run_timed(base, {"method": "event"}, **timing)
-        ev_curve = first_passage(ev["S"].values, ev["vx"].values)
+        ev_curve = ev.curve
+        dense.append(ev)
         ev_turn = float(ev.attrs["x_first_turn"]) - float(ev.attrs["x_start"])
         record(rows, scene, "event", float("nan"), ev, wall_ev, "event (itself)",
                float(ev.attrs["S_stop"]), ev_curve, n)
         for dt in paper_dts:
             ds, wall, n = run_timed(base, {"method": "paper", "paper_dt": dt}, **timing)
+            dense.append(ds)
             record(rows, scene, "paper", dt, ds, wall, "event x_first_turn", ev_turn, ev_curve,
                    n)
         # model difference: converged DEM against event with matched restitution
@@ -306,7 +363,9 @@ def measure(quick=False, dem_dts=None, paper_dts=None, dt_ref=None, scenes=None,
                      "event_matched_cached": evm["cached"],
                      "model_diff_S_stop_dem_vs_event_matched": abs(ref_S - evm["S_stop"]),
                      "model_diff_rms_vx_dem_vs_event_matched": rms_curves(curve, evm["curve"]),
-                     "dt_auto": auto})
+                     "dt_auto": auto,
+                     "dense_runs": len(dense),
+                     "dense_runs_cached": sum(bool(d.cached) for d in dense)})
         refs[scene] = info
     return rows, refs
 
@@ -368,7 +427,10 @@ def plot_work_precision(nc_path, png_path):
     panels = [("err_S_stop", "|S_stop − S_ref| (m)", "model_diff_S_stop_dem_vs_event_matched"),
               ("rms_vx", "RMS v_x(S) error (m/s)", "model_diff_rms_vx_dem_vs_event_matched"),
               ("energy_residual", "energy residual (rel.)", None)]
-    fig, axes = plt.subplots(len(scenes), 3, figsize=(14, 4.2 * len(scenes)), squeeze=False)
+    # made at the dpi it is saved at: tight_layout and savefig measure every label with one
+    # renderer (matplotlib caches text extents per renderer and dpi), once instead of twice
+    fig, axes = plt.subplots(len(scenes), 3, figsize=(14, 4.2 * len(scenes)), squeeze=False,
+                             dpi=PNG_DPI)
     floor = 1e-16
     for i, scene in enumerate(scenes):
         sel = cols["scene"] == scene
@@ -407,7 +469,7 @@ def plot_work_precision(nc_path, png_path):
                  f"{float(attrs.get(f'{scenes[0]}_dt_ref', DT_REF)):g} s), paper against event "
                  f"(values below {floor:g} drawn at {floor:g})")
     fig.tight_layout()
-    fig.savefig(png_path, dpi=120)
+    fig.savefig(png_path, dpi=PNG_DPI, pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     plt.close(fig)
     return png_path
 
@@ -425,7 +487,11 @@ def markdown(rows, refs, timing) -> str:
                    f"{info['event_S_stop']:.6f} m; model difference DEM vs event (matched e): "
                    f"ΔS_stop = {info['model_diff_S_stop_dem_vs_event_matched']:.3g} m, RMS Δv_x "
                    f"= {info['model_diff_rms_vx_dem_vs_event_matched']:.3g} m/s. "
-                   f"`dt: auto` = {info['dt_auto']:.3g} s.\n")
+                   f"`dt: auto` = {info['dt_auto']:.3g} s."
+                   + (f" Errors, steps and status from the dense-output runs, "
+                      f"{info['dense_runs_cached']} of {info['dense_runs']} from the cache (same "
+                      "key); wall times measured here." if "dense_runs" in info else "")
+                   + "\n")
         table = [(r["method"], f"{r['dt']:.3g}", f"{r['wall_seconds']:.4g}", r["timed_runs"],
                   f"{r['steps']:,}", f"{r['err_S_stop']:.2e}", f"{r['rms_vx']:.2e}",
                   f"{r['energy_residual']:.2e}", r["status"])
@@ -456,9 +522,10 @@ def main(argv=None):
     p.add_argument("--scenes", nargs="+", choices=list(SCENES), metavar="SCENE",
                    help=f"scenes to run (default all: {' '.join(SCENES)})")
     p.add_argument("--cache", metavar="DIR",
-                   help="keep the DEM reference runs and the matched event runs in DIR and "
-                        "reuse them while their key (scene, Δt, the sources that make a run, "
-                        "versions, CPU) holds")
+                   help="keep the DEM reference runs, the matched event runs and the dense-"
+                        "output runs of the points in DIR and reuse them while their key "
+                        "(scene, Δt, the sources that make a run, versions, CPU) holds (the "
+                        "wall times are measured every time)")
     p.add_argument("--repeats", type=int, default=3, metavar="N",
                    help="time each point up to N times (the median; default 3) ...")
     p.add_argument("--timed-seconds", type=float, default=1.0, metavar="S",

@@ -80,6 +80,11 @@ VARIABLES = {
 }
 
 
+#: zlib level of every variable bumpsim writes (shuffle on): :func:`write_fields` and
+#: :func:`_cf_encoding` (xarray's path) alike
+COMPLEVEL = 1
+
+
 def versions() -> dict:
     """Software versions recorded in every result (numba's, xarray's and netCDF4's read from
     the installed distributions, so that writing a result imports none of them). Read once per
@@ -339,7 +344,7 @@ def _cf_encoding(ds: xr.Dataset) -> dict:
     fit)."""
     enc = {}
     for name, var in ds.variables.items():
-        e = {"zlib": True, "complevel": 4, "shuffle": True}
+        e = {"zlib": True, "complevel": COMPLEVEL, "shuffle": True}
         if name in ds.dims:
             e["_FillValue"] = None
         if var.dtype.kind in "iu" and var.dtype.itemsize > 4:
@@ -395,6 +400,10 @@ def write_fields(fields: tuple[dict, dict, dict], path) -> Path:
         with netCDF4.Dataset(tmp, "w", format="NETCDF4") as nc:
             for d, n in dims.items():
                 nc.createDimension(d, n)
+            # every variable and attribute defined before the first value is written: one
+            # switch out of define mode (a put after a define rewrites the file's metadata and
+            # flushes every dataset: O(variables^2), ~15 % of a run file's writing)
+            puts = []
             for name, (dim_names, values, var_attrs) in variables.items():
                 if values.dtype.kind in "OUS":     # strings: variable-length, as xarray
                     datatype, fill = str, None
@@ -408,17 +417,19 @@ def write_fields(fields: tuple[dict, dict, dict], path) -> Path:
                     datatype = values.dtype
                     fill = np.nan if values.dtype.kind == "f" and name not in dims else None
                 v = nc.createVariable(name, datatype, dim_names, fill_value=fill,
-                                      zlib=True, complevel=4, shuffle=True)
+                                      zlib=True, complevel=COMPLEVEL, shuffle=True)
                 v.set_auto_maskandscale(False)
-                v[...] = values
                 for k, a in var_attrs.items():
                     v.setncattr(k, a)
                 if listed.get(name):
                     v.setncattr("coordinates", " ".join(listed[name]))
+                puts.append((v, values))
             for k, a in attrs.items():
                 nc.setncattr(k, a)
             if unlisted:
                 nc.setncattr("coordinates", " ".join(unlisted))
+            for v, values in puts:
+                v[...] = values
     return Path(path)
 
 

@@ -55,3 +55,43 @@ def test_run_command_imports_no_xarray(tmp_path):
                        check=True)
     assert r.stdout.split() == ["0", "[]"], r.stdout + r.stderr
     assert open_result(out).attrs["status"] == "t_max"
+
+
+def test_every_variable_at_the_one_zlib_level(tmp_path):
+    """write_fields and the xarray path (_cf_encoding) compress every variable with
+    result.COMPLEVEL and shuffle (the test above checks that their filters agree)."""
+    import netCDF4
+
+    from bumpsim import result
+
+    scene = bumpsim.load_scene(SCENES["dem"])
+    path = tmp_path / "r.nc"
+    write_result(scene, simulate(scene), path)
+    with netCDF4.Dataset(path) as nc:
+        for name, v in nc.variables.items():
+            f = v.filters()
+            assert f["zlib"] and f["shuffle"] and f["complevel"] == result.COMPLEVEL, name
+    enc = result._cf_encoding(to_dataset(scene, simulate(scene)))
+    assert {e["complevel"] for e in enc.values()} == {result.COMPLEVEL}
+
+
+def test_trajectory_columns_are_the_kernel_buffer_columns():
+    """driver._trajectory copies the kernel's (rows, fields) buffers to one contiguous array
+    per field in blocks of rows: bitwise the columns, over more rows than one block."""
+    import numpy as np
+
+    from bumpsim.solvers import driver, kernels, setup
+
+    scene = bumpsim.load_scene({"solver": {"t_max": 1.0, "output_every": 1e-4}})
+    a = driver.disc_arrays(scene)
+    out = kernels.run_disc(*driver.disc_kernel_args(scene, a, setup.time_step(scene), scene.x0,
+                                                    scene.y0, scene.vx0, scene.vy0))
+    samples, n_s, colls, n_c = out[:4]
+    assert n_s > 2 * 4096 and n_c > 0
+    traj = driver._trajectory(scene, out, 0.0, setup.time_step(scene), 1.0, 10)
+    for k, name in enumerate(driver.SAMPLE_FIELDS):
+        col = traj.samples[name]
+        assert col.flags.c_contiguous and col.dtype == np.float64
+        assert np.array_equal(col, samples[:n_s, k]), name
+    for k, name in enumerate(driver.DEM_COLLISION_FIELDS):
+        assert np.array_equal(traj.collisions[name], colls[:n_c, k]), name

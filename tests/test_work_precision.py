@@ -67,3 +67,28 @@ def test_table_file_without_xarray(tmp_path):
     assert attrs["validation_dt_ref"] == 5e-7 and attrs["timing_repeats"] == 5
     with xr.open_dataset(path) as ds:
         assert list(ds["timed_runs"].values) == [2, 2] and np.isnan(ds["dt"].values[1])
+
+
+def test_dense_runs_cached_and_checked(tmp_path):
+    """run_timed with a cache: the dense run (errors, steps, status, first-passage curve) comes
+    from the cache the second time with the same numbers, the wall time is measured again; a
+    cache file whose steps disagree with the timed run is not used."""
+    import json
+
+    wp = _wp()
+    base, solver = wp.SCENES["validation"], {"method": "paper", "paper_dt": 1e-3}
+    first, _, _ = wp.run_timed(base, solver, repeats=1, cache_dir=tmp_path)
+    again, wall, _ = wp.run_timed(base, solver, repeats=1, cache_dir=tmp_path)
+    assert first.cached == "" and again.cached.endswith(".npz") and wall > 0
+    assert {k: again.attrs[k] for k in first.attrs} == first.attrs
+    assert all(np.array_equal(a, b) for a, b in zip(first.curve, again.curve))
+    plain = wp.run(wp._cfg(base, solver))
+    assert first.attrs["S_stop"] == plain.attrs["S_stop"]
+    assert wp.rms_vx(again, first.curve) == 0.0 and wp.rms_vx(plain, first.curve) == 0.0
+    # a stale file (steps that the timed run does not take) is run again, not used
+    path = wp._cache_path(wp._cfg(base, solver), tmp_path)
+    with np.load(path) as z:
+        meta, s, vx = json.loads(str(z["meta"])), z["S"], z["vx"]
+    wp._cache_save(path, {**meta, "steps": meta["steps"] + 1, "S_stop": -1.0}, (s, vx))
+    fresh, _, _ = wp.run_timed(base, solver, repeats=1, cache_dir=tmp_path)
+    assert fresh.cached == "" and fresh.attrs == first.attrs

@@ -59,10 +59,21 @@ def _trajectory(scene, out, wall, dt, dt_stable, max_impacts, extra=None) -> Tra
     note = setup.time_step_note(scene)
     if note:
         attrs["notes"] = "; ".join([*scene.notes, note])
+
+    def columns(buf, n, names):
+        # the first n rows of a kernel's (rows, fields) buffer as one contiguous array per
+        # field (rows of one (fields, n) copy), transposed in blocks of rows that stay in
+        # cache: a column copy per field reads the whole buffer once per field (~3x slower
+        # on a 10^5-sample run); the same values
+        cols = np.empty((len(names), n), dtype=buf.dtype)
+        for i in range(0, n, 4096):
+            cols[:, i:i + 4096] = buf[i:min(i + 4096, n), :len(names)].T
+        return dict(zip(names, cols))
+
     return Trajectory(
-        samples={name: samples[:n_s, k].copy() for k, name in enumerate(SAMPLE_FIELDS)},
-        collisions={name: colls[:n_c, k].copy() for k, name in enumerate(DEM_COLLISION_FIELDS)},
-        impacts={name: impacts[:n_i, k].copy() for k, name in enumerate(IMPACT_FIELDS)},
+        samples=columns(samples, n_s, SAMPLE_FIELDS),
+        collisions=columns(colls, n_c, DEM_COLLISION_FIELDS),
+        impacts=columns(impacts, n_i, IMPACT_FIELDS),
         status=STATUS_NAMES[int(status)], steps=int(steps), wall_seconds=wall,
         extra_attrs=attrs)
 
