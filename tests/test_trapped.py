@@ -252,3 +252,61 @@ def test_result_and_metrics(mixed):
     assert m["t_end"] == ds.attrs["t_trapped"] < mf["t_end"]
     assert m["n_impacts"] < mf["n_impacts"]
     assert abs(m["S_stop"] - mf["S_stop"]) < 2e-6
+
+
+def test_np_sum_is_numpys_sum_bitwise():
+    """equilibrium._np_sum (Python floats) adds in numpy's order: bitwise np.sum, 0..300 terms
+    over 20 decades."""
+    import numpy as np
+
+    from bumpsim.solvers.equilibrium import _np_sum
+
+    rng = np.random.default_rng(5)
+    for n in range(301):
+        for _ in range(4):
+            x = rng.standard_normal(n) * 10.0 ** rng.integers(-10, 10, n)
+            assert np.float64(_np_sum(x.tolist())).tobytes() == np.sum(x).tobytes(), n
+
+
+def test_potential_on_floats_is_the_numpy_potential():
+    """equilibrium.Potential (Python floats) gives the bits of the numpy expressions it
+    replaced, Hertz and linear, at points in and out of contact."""
+    import numpy as np
+
+    from bumpsim.contact import LAW_HERTZ
+    from bumpsim.solvers.equilibrium import Potential
+
+    def numpy_potential(law, cx, R, k, w, y0, x, y):
+        dx = x - cx
+        d = np.sqrt(dx * dx + y * y)
+        on = d < R
+        dx, d, dl, k = dx[on], d[on], R[on] - d[on], k[on]
+        es = float(np.sum(0.4 * k * dl * dl * np.sqrt(dl) if law == LAW_HERTZ
+                          else 0.5 * k * dl * dl))
+        if law == LAW_HERTZ:
+            sq = np.sqrt(dl)
+            f, fp = k * dl * sq, 1.5 * k * sq
+        else:
+            f, fp = k * dl, k
+        nx, ny = dx / d, y / d
+        g = np.array([-np.sum(f * nx), w - np.sum(f * ny)])
+        t = f / d
+        h = np.array([[np.sum(fp * nx * nx - t * (1.0 - nx * nx)),
+                       np.sum((fp + t) * nx * ny)],
+                      [np.sum((fp + t) * nx * ny), np.sum(fp * ny * ny - t * (1.0 - ny * ny))]])
+        return (w * (y - y0) + es, es), g, h, len(f)
+
+    rng = np.random.default_rng(3)
+    for law in (LAW_HERTZ, 1):
+        for m in (1, 3, 9, 12):
+            cx = np.sort(rng.uniform(-0.1, 0.1, m))
+            R = rng.uniform(0.06, 0.1, m)
+            k = rng.uniform(1e5, 1e9, m)
+            pot = Potential(law, cx, R, k, 9.81, 0.07)
+            for _ in range(50):
+                x, y = np.float64(rng.uniform(-0.1, 0.1)), np.float64(rng.uniform(0.0, 0.11))
+                (v, es), g, h, n = numpy_potential(law, cx, R, k, 9.81, 0.07, x, y)
+                v2, es2 = pot.energy(x, y)
+                g2, h2, n2 = pot.gradient_hessian(x, y)
+                assert np.float64(v).tobytes() == np.float64(v2).tobytes() and es == es2
+                assert g.tobytes() == g2.tobytes() and h.tobytes() == h2.tobytes() and n == n2

@@ -79,13 +79,31 @@ def guard_floor(scene, a: dict) -> float:
     circles do not all meet between their centres (mixed rows with gaps) ``profile_floor`` is
     0, which makes the 1 % guard ~19 J instead of ~1-2.5 J of exchangeable energy; the trap test
     leans on the guard (module doc, 1), so this is the floor it is given."""
-    from .profile import CentroidProfile
-
-    prof = CentroidProfile(scene.base_x, scene.base_r, scene.body_radius)
-    heights = prof.corner_y if len(prof.corner_y) else prof.height(prof.base_x[[0, -1]])
+    low = _lowest_corner(scene.base_x, scene.base_r, scene.body_radius)
     law = LAW_HERTZ if scene.contact["law"] == "hertz" else 1
     sink = float(np.max(static_overlap(law, a["stiffness"], scene.body_mass * scene.gravity)))
-    return max(float(a["y_floor"]), float(np.min(heights)) - sink)
+    return max(float(a["y_floor"]), low - sink)
+
+
+#: (row bytes, body radius) -> lowest corner of the centroid profile: a sweep runs many cases
+#: on one row (~0.8 ms a profile)
+_LOWEST: dict = {}
+
+
+def _lowest_corner(base_x, base_r, body_radius) -> float:
+    """The lowest corner of the :class:`~bumpsim.solvers.profile.CentroidProfile` of a row
+    (its end heights when it has no corner), remembered per row."""
+    from .profile import CentroidProfile
+
+    key = (np.asarray(base_x, dtype=np.float64).tobytes(),
+           np.asarray(base_r, dtype=np.float64).tobytes(), float(body_radius))
+    if key not in _LOWEST:
+        if len(_LOWEST) > 64:
+            _LOWEST.clear()
+        prof = CentroidProfile(base_x, base_r, body_radius)
+        heights = prof.corner_y if len(prof.corner_y) else prof.height(prof.base_x[[0, -1]])
+        _LOWEST[key] = float(np.min(heights))
+    return _LOWEST[key]
 
 
 def step_margin(scene, a: dict, dt: float, y0: float, vx0: float, vy0: float) -> float:
@@ -131,42 +149,92 @@ def trough_intervals(a: dict, i: int) -> np.ndarray:
         cr[:, 1] == cr[i, 1])
 
 
+def _np_sum(values: list) -> float:
+    """``float(np.sum(values))`` of a list of floats, in numpy's order (a reduction from 0.0
+    over numpy's pairwise sum: sequential below 8 terms, 8 partial sums up to 128, halves
+    above), bitwise (tests/test_trapped.py against np.sum); ~20x cheaper than ``np.sum`` on the
+    few contacts of :class:`Potential`."""
+    return 0.0 + _pairwise(values, 0, len(values))
+
+
+def _pairwise(a, lo, n):
+    if n < 8:
+        r = 0.0
+        for i in range(lo, lo + n):
+            r += a[i]
+        return r
+    if n <= 128:
+        r = a[lo:lo + 8]
+        i = 8
+        while i < n - n % 8:
+            for j in range(8):
+                r[j] += a[lo + i + j]
+            i += 8
+        res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+        while i < n:
+            res += a[lo + i]
+            i += 1
+        return res
+    n2 = n // 2
+    n2 -= n2 % 8
+    return _pairwise(a, lo, n2) + _pairwise(a, lo + n2, n - n2)
+
+
 class Potential:
     """``V(x, y) = w_y (y − y0) + Σ_j E_s(R_j − |p − c_j|)`` over the base discs ``js`` (level
-    line, w = m g; the kernel's ``U`` plus the strain energy), with its gradient and Hessian."""
+    line, w = m g; the kernel's ``U`` plus the strain energy), with its gradient and Hessian.
+
+    On Python floats (a Newton solve evaluates it ~25 times on a handful of contacts: numpy's
+    per-call cost was ~2.5 s of the workflow's trapped runs): the same IEEE operations in the
+    same order as the numpy expressions they replace (elementwise products and quotients,
+    correctly rounded square roots, :func:`_np_sum` for ``np.sum``), so the same bits."""
 
     def __init__(self, law, base_x, reach, stiffness, weight, y0):
-        self.law, self.cx, self.R, self.k = law, base_x, reach, stiffness
-        self.w, self.y0 = weight, y0
+        self.law, self.w, self.y0 = law, weight, y0
+        self._discs = list(zip(np.asarray(base_x, dtype=np.float64).tolist(),
+                               np.asarray(reach, dtype=np.float64).tolist(),
+                               np.asarray(stiffness, dtype=np.float64).tolist()))
 
     def _contacts(self, x, y):
-        dx = x - self.cx
-        d = np.sqrt(dx * dx + y * y)
-        on = d < self.R
-        return dx[on], y, d[on], self.R[on] - d[on], self.k[on]
+        """``(dx, d, R − d, k)`` of every disc the body overlaps (``d < R``)."""
+        yy = y * y
+        out = []
+        for cx, r, k in self._discs:
+            dx = x - cx
+            d = math.sqrt(dx * dx + yy)
+            if d < r:
+                out.append((dx, d, r - d, k))
+        return out
 
     def energy(self, x, y):
         """``(V, E_s)`` (J)."""
-        _, _, _, dl, k = self._contacts(x, y)
-        es = float(np.sum(0.4 * k * dl * dl * np.sqrt(dl) if self.law == LAW_HERTZ
-                          else 0.5 * k * dl * dl))
+        if self.law == LAW_HERTZ:
+            es = _np_sum([0.4 * k * dl * dl * math.sqrt(dl) for _, _, dl, k in
+                          self._contacts(x, y)])
+        else:
+            es = _np_sum([0.5 * k * dl * dl for _, _, dl, k in self._contacts(x, y)])
         return self.w * (y - self.y0) + es, es
 
     def gradient_hessian(self, x, y):
         """``∇V = (0, w) − Σ F_j n_j`` and ``H = Σ F'_j n nᵀ − F_j/d_j (I − n nᵀ)``."""
-        dx, _, d, dl, k = self._contacts(x, y)
-        if self.law == LAW_HERTZ:
-            sq = np.sqrt(dl)
-            f, fp = k * dl * sq, 1.5 * k * sq
-        else:
-            f, fp = k * dl, k
-        nx, ny = dx / d, y / d
-        g = np.array([-np.sum(f * nx), self.w - np.sum(f * ny)])
-        t = f / d
-        hxx = np.sum(fp * nx * nx - t * (1.0 - nx * nx))
-        hxy = np.sum((fp + t) * nx * ny)
-        hyy = np.sum(fp * ny * ny - t * (1.0 - ny * ny))
-        return g, np.array([[hxx, hxy], [hxy, hyy]]), len(f)
+        hertz = self.law == LAW_HERTZ
+        gx, gy, hxx, hxy, hyy = [], [], [], [], []
+        for dx, d, dl, k in self._contacts(x, y):
+            if hertz:
+                sq = math.sqrt(dl)
+                f, fp = k * dl * sq, 1.5 * k * sq
+            else:
+                f, fp = k * dl, k
+            nx, ny = dx / d, y / d
+            gx.append(f * nx)
+            gy.append(f * ny)
+            t = f / d
+            hxx.append(fp * nx * nx - t * (1.0 - nx * nx))
+            hxy.append((fp + t) * nx * ny)
+            hyy.append(fp * ny * ny - t * (1.0 - ny * ny))
+        g = np.array([-_np_sum(gx), self.w - _np_sum(gy)])
+        sxy = _np_sum(hxy)
+        return g, np.array([[_np_sum(hxx), sxy], [sxy, _np_sum(hyy)]]), len(gx)
 
 
 def minimize(pot: Potential, x, y, max_iter=200, x_range=(-math.inf, math.inf)):
