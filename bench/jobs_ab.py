@@ -79,7 +79,9 @@ def plan(tree: Path, work: Path, cache: Path) -> list[tuple[str, str]]:
 
     for j in sorted(rule):
         visit(j)
-    return [(rule[j], shell[j]) for j in order if j in shell]
+    # not `benchmarks`: it reads the `benchmark:` file Snakemake writes for work_precision,
+    # which a job run here has not
+    return [(rule[j], shell[j]) for j in order if j in shell and rule[j] != "benchmarks"]
 
 
 def family(rule: str) -> str:
@@ -112,6 +114,9 @@ def main(argv=None):
     p.add_argument("--cache-before", type=Path, help="its own NUMBA_CACHE_DIR (default: shared)")
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--keep", type=Path, help="working folders here (default: temporary)")
+    p.add_argument("--only", metavar="REGEX",
+                   help="only the job families matching REGEX (e.g. 'batch|work_precision'; "
+                        "their inputs must not come from the jobs left out)")
     a = p.parse_args(argv)
     tmp = Path(a.keep or tempfile.mkdtemp(prefix="jobs-ab-"))
     cache = a.cache or tmp / "numba"
@@ -124,7 +129,8 @@ def main(argv=None):
         caches[name].mkdir(parents=True, exist_ok=True)
         subprocess.run([sys.executable, "-m", "bumpsim.cli", "compile"], check=True,
                        env=_env(tree, caches[name]), capture_output=True)
-        plans[name] = plan(tree, works[name], caches[name])
+        plans[name] = [(r, c) for r, c in plan(tree, works[name], caches[name])
+                       if a.only is None or re.search(a.only, family(r))]
     passes = {name: [] for name in trees}
     load = []
     for rep in range(a.repeats + 1):          # pass 0 fills the work-precision cache
