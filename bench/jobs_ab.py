@@ -183,7 +183,8 @@ def main(argv=None):
           f"{meta['cpu']}, {meta['logical_cpus']} logical CPUs (shared); {meta['date']}; load "
           f"average {min(load):.1f}–{max(load):.1f}. Before: `{trees['before']}`; after: this "
           f"tree. Median of {a.repeats} passes (after a first one that fills the "
-          "work-precision cache) of every job of the default configuration run one by one in "
+          "work-precision cache) of every job of the default configuration"
+          + (f" in the families matching `{a.only}`" if a.only else "") + " run one by one in "
           "dependency order, the trees alternating job by job; CPU = user + system of the "
           "job's processes.\n",
           md_table(["jobs", "before: jobs / CPU (s)", "after: jobs / CPU (s)", "after / before"],
