@@ -1,4 +1,5 @@
-"""Shared plotting helpers: the figure registry, the Agg backend, input loading, saving."""
+"""Shared plotting helpers: the figure registry, the Agg backend, input loading, line thinning,
+saving."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -70,15 +71,71 @@ def scene_of(ds) -> dict:
     return _SCENES[text]
 
 
+def thin_indices(u, v, columns: int) -> np.ndarray:
+    """Indices (increasing) of the points of the polyline ``(u, v)`` to keep so that it draws
+    the same at ``columns`` columns per unit of ``u`` (min-max decimation, order kept).
+
+    The polyline is cut into runs of consecutive points that fall in one column
+    (``floor(u * columns)``); of each run the first and last points and those with the least
+    and greatest ``u`` and ``v`` are kept, in their original order. So within every run (and so
+    every column) the thinned line spans the same ``u`` and ``v`` ranges and joins the next run
+    by the same segment as the original; lines that turn back (``u`` not monotonic) are cut
+    where they leave a column. A point with a non-finite coordinate (a NaN gap) is a run of its
+    own: every one is kept."""
+    u = np.asarray(u, dtype=float)
+    v = np.asarray(v, dtype=float)
+    n = len(u)
+    if n <= 2:
+        return np.arange(n)
+    finite = np.isfinite(u) & np.isfinite(v)
+    col = np.floor(np.where(finite, u, 0.0) * columns)
+    start = np.ones(n, dtype=bool)
+    start[1:] = (col[1:] != col[:-1]) | ~finite[1:] | ~finite[:-1]
+    run = np.cumsum(start) - 1
+    first = np.flatnonzero(start)
+    last = np.append(first[1:], n) - 1
+    keep = [first, last]
+    for w in (u, v):
+        order = np.lexsort((np.where(finite, w, 0.0), run))  # by run, then by value
+        keep += [order[first], order[last]]
+    return np.unique(np.concatenate(keep))
+
+
+def thin_lines(fig) -> None:
+    """Thin every plain line of ``fig`` with many points before it is drawn
+    (:func:`thin_indices` on the axes fraction, one column per pixel of the figure's width: at
+    most one pixel of any axes whatever the layout). The PNG cannot show more than that; legend
+    placement (``loc="best"`` tests every vertex) and path transforms cost per point. Only the
+    lines' own copies are replaced (never the data they were drawn from); lines with markers, a
+    drawstyle (steps), a transform other than the data's, or at most ``2 * columns`` points are
+    left as they are; the data limits (set when the line was added) are unchanged."""
+    columns = int(np.ceil(fig.get_figwidth() * fig.dpi))
+    for ax in fig.axes:
+        ax.get_xlim(), ax.get_ylim()  # autoscale now: the limits the figure will be drawn with
+        to_axes = ax.transData + ax.transAxes.inverted()
+        for line in ax.get_lines():
+            if (line.get_marker() not in (None, "None", "none", "", " ")
+                    or line.get_drawstyle() != "default" or line.get_transform() is not ax.transData):
+                continue
+            xy = line.get_xydata()
+            if len(xy) <= 2 * columns:
+                continue
+            with np.errstate(invalid="ignore", divide="ignore"):
+                uv = to_axes.transform(xy)
+            keep = thin_indices(uv[:, 0], uv[:, 1], columns)
+            line.set_data(xy[keep, 0], xy[keep, 1])
+
+
 def save(fig, output) -> Path:
-    """Lay the figure out (``tight_layout``: labels, titles and the suptitle inside the figure
-    with a small pad), save it as a PNG atomically (:func:`bumpsim.result.atomic_output`) and
-    close it. One layout pass and one draw: ``bbox_inches="tight"`` would draw the figure twice
+    """Thin the figure's long lines (:func:`thin_lines`), lay it out (``tight_layout``: labels,
+    titles and the suptitle inside the figure with a small pad), save it as a PNG atomically
+    (:func:`bumpsim.result.atomic_output`) and close it. One layout pass and one draw: ``bbox_inches="tight"`` would draw the figure twice
     and make the PNG's size depend on its contents (~25 % more CPU per figure,
     bench/gather.py)."""
     from ..result import atomic_output
 
     try:
+        thin_lines(fig)
         fig.tight_layout()
         with atomic_output(output) as tmp:
             fig.savefig(tmp, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
