@@ -435,11 +435,70 @@ def write_fields(fields: tuple[dict, dict, dict], path) -> Path:
 
 def open_result(path) -> xr.Dataset:
     """Load a result file fully into memory and close it (safe to overwrite afterwards); ``time``
-    stays float seconds (``decode_times=False``, see :data:`TIME_UNITS`)."""
+    stays float seconds (``decode_times=False``, see :data:`TIME_UNITS`).
+
+    The file is read with netCDF4 and the Dataset built directly (:func:`_read_dataset`): the
+    Dataset ``xr.open_dataset(path, engine="netcdf4", decode_times=False).load()`` gives for
+    the files bumpsim writes (same variables in the same order, coordinates, dtypes, values,
+    attributes, ``coordinates`` encoding; ``tests/test_result.py``), ~25 % less CPU (no lazy
+    array wrappers, file manager, locks or CF coder pipeline). A file with an encoding this
+    does not decode (packed data, a non-NaN ``_FillValue``, char arrays, enums, groups) is
+    read through xarray."""
     import xarray as xr
 
+    ds = _read_dataset(path)
+    if ds is not None:
+        return ds
     with xr.open_dataset(path, engine="netcdf4", decode_times=False) as ds:
         return ds.load()
+
+
+#: variable attributes that make xarray's CF decoding do more than what :func:`_read_dataset`
+#: does (it then returns None: the file is read through xarray)
+_CF_CODED = frozenset({"scale_factor", "add_offset", "missing_value", "_Unsigned", "dtype",
+                       "_Encoding", "least_significant_digit"})
+
+
+def _read_dataset(path):
+    """The Dataset ``xr.open_dataset(path, decode_times=False).load()`` returns, built from a
+    netCDF4 read; None if the file holds something only xarray's decoding handles. What
+    xarray does for these files and is done here: values read without netCDF4's masking,
+    variable-length strings as fixed-width numpy strings, ``_FillValue`` (NaN on floats: a
+    no-op mask) and ``coordinates`` moved to the encoding, the variables named there made
+    coordinates (the dimension variables are index coordinates)."""
+    import netCDF4
+    import xarray as xr
+
+    with netCDF4.Dataset(path) as nc:
+        if nc.groups:
+            return None
+        attrs = {k: nc.getncattr(k) for k in nc.ncattrs()}
+        variables, coord_names = {}, set()
+        for name, v in nc.variables.items():
+            v_attrs = {k: v.getncattr(k) for k in v.ncattrs()}
+            if _CF_CODED.intersection(v_attrs):
+                return None
+            encoding = {}
+            if v.dtype is str:
+                v.set_auto_maskandscale(False)
+                data = np.asarray(v[...], dtype=object).astype(str)
+            elif isinstance(v.dtype, np.dtype) and v.dtype.kind in "fiu":
+                v.set_auto_maskandscale(False)
+                data = v[...]
+            else:
+                return None
+            if "_FillValue" in v_attrs:
+                fill = v_attrs.pop("_FillValue")
+                if data.dtype.kind != "f" or not np.isnan(fill):
+                    return None     # xarray would mask: leave it to xarray
+                encoding["_FillValue"] = fill
+            if "coordinates" in v_attrs:
+                encoding["coordinates"] = v_attrs.pop("coordinates")
+                coord_names.update(encoding["coordinates"].split())
+            variables[name] = xr.Variable(v.dimensions, data, v_attrs, encoding=encoding)
+    if "coordinates" in attrs:
+        coord_names.update(attrs.pop("coordinates").split())
+    return xr.Dataset(variables, attrs=attrs).set_coords(sorted(coord_names & variables.keys()))
 
 
 #: (resolved path, mtime, size) -> Dataset: the files :func:`open_shared` has read so far
