@@ -98,3 +98,32 @@ def test_thinned_figure_draws_the_same_pixels(tmp_path):
     diff = np.abs(a - b)
     assert (diff > 64).mean() < 0.002, "more than 0.2 % of the pixels differ by > 1/4 grey"
     assert (a < 128).sum() == pytest.approx((b < 128).sum(), rel=0.02), "same ink"
+
+
+def test_save_draws_the_figure_once(tmp_path, monkeypatch):
+    """plots.save lays the figure out once and draws it once: tight_layout leaves a placeholder
+    layout engine, for which savefig would draw the whole figure once more before rendering it;
+    the PNG is the one of a figure saved with that extra draw."""
+    from matplotlib.figure import Figure
+
+    def figure():
+        fig, ax = plt.subplots(figsize=(4, 3))
+        ax.plot([0, 1, 2], [1, 0, 1], "o-", label="a")
+        ax.set_title(r"$\beta_n$ = 0.5")
+        ax.legend()
+        return fig
+
+    draws = []
+    real = Figure.draw
+    monkeypatch.setattr(Figure, "draw", lambda self, r: (draws.append(1), real(self, r))[1])
+    save(figure(), tmp_path / "once.png")
+    assert len(draws) == 1
+    fig = figure()
+    fig.tight_layout()
+    fig.savefig(tmp_path / "twice.png", format="png", pil_kwargs={"compress_level": 1})
+    plt.close(fig)
+    assert len(draws) == 3
+    from PIL import Image
+
+    a, b = (np.asarray(Image.open(tmp_path / f)) for f in ("once.png", "twice.png"))
+    assert a.shape == b.shape and np.array_equal(a, b)

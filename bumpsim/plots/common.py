@@ -129,14 +129,20 @@ def thin_lines(fig) -> None:
 def save(fig, output) -> Path:
     """Thin the figure's long lines (:func:`thin_lines`), lay it out (``tight_layout``: labels,
     titles and the suptitle inside the figure with a small pad), save it as a PNG atomically
-    (:func:`bumpsim.result.atomic_output`) and close it. One layout pass and one draw: ``bbox_inches="tight"`` would draw the figure twice
-    and make the PNG's size depend on its contents (~25 % more CPU per figure,
-    bench/gather.py)."""
+    (:func:`bumpsim.result.atomic_output`) and close it. One layout pass and one draw: no
+    layout engine is left on the figure (savefig would draw it once more first), and no
+    ``bbox_inches="tight"`` (which draws the figure twice and makes the PNG's size depend on its
+    contents; bench/gather.py)."""
     from ..result import atomic_output
 
     try:
         thin_lines(fig)
         fig.tight_layout()
+        # tight_layout leaves a placeholder layout engine on the figure, and savefig draws a
+        # figure that has one once more (without rendering) before the real draw: ~30 % of
+        # savefig's CPU. Without the engine (figure.autolayout is off) the figure is drawn once;
+        # the layout is already done, the PNG the same
+        fig.set_layout_engine(None)
         with atomic_output(output) as tmp:
             fig.savefig(tmp, format="png", pil_kwargs={"compress_level": PNG_COMPRESS_LEVEL})
     finally:
