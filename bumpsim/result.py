@@ -465,20 +465,23 @@ def _read_dataset(path):
     xarray does for these files and is done here: values read without netCDF4's masking,
     variable-length strings as fixed-width numpy strings, ``_FillValue`` (NaN on floats: a
     no-op mask) and ``coordinates`` moved to the encoding, the variables named there made
-    coordinates (the dimension variables are index coordinates)."""
+    coordinates (the dimension variables are index coordinates), the encoding xarray records
+    (dtype, filters, chunking, source, original shape; a string variable's dtype only)."""
     import netCDF4
     import xarray as xr
 
+    path = os.path.abspath(os.path.expanduser(os.fspath(path)))   # as xarray names the source
     with netCDF4.Dataset(path) as nc:
         if nc.groups:
             return None
+        source = nc.filepath()
+        unlimited = {k for k, d in nc.dimensions.items() if d.isunlimited()}
         attrs = {k: nc.getncattr(k) for k in nc.ncattrs()}
         variables, coord_names = {}, set()
         for name, v in nc.variables.items():
             v_attrs = {k: v.getncattr(k) for k in v.ncattrs()}
             if _CF_CODED.intersection(v_attrs):
                 return None
-            encoding = {}
             if v.dtype is str:
                 v.set_auto_maskandscale(False)
                 data = np.asarray(v[...], dtype=object).astype(str)
@@ -487,6 +490,16 @@ def _read_dataset(path):
                 data = v[...]
             else:
                 return None
+            encoding = {"dtype": data.dtype if v.dtype is str else v.dtype}
+            if v.dtype is not str:     # xarray keeps only the dtype of a string variable
+                encoding.update(v.filters() or {})
+                chunking = v.chunking()
+                if chunking == "contiguous":
+                    encoding.update(contiguous=True, chunksizes=None)
+                elif chunking is not None:
+                    encoding.update(contiguous=False, chunksizes=tuple(chunking),
+                                    preferred_chunks=dict(zip(v.dimensions, chunking)))
+                encoding.update(source=source, original_shape=data.shape)
             if "_FillValue" in v_attrs:
                 fill = v_attrs.pop("_FillValue")
                 if data.dtype.kind != "f" or not np.isnan(fill):
@@ -498,7 +511,9 @@ def _read_dataset(path):
             variables[name] = xr.Variable(v.dimensions, data, v_attrs, encoding=encoding)
     if "coordinates" in attrs:
         coord_names.update(attrs.pop("coordinates").split())
-    return xr.Dataset(variables, attrs=attrs).set_coords(sorted(coord_names & variables.keys()))
+    ds = xr.Dataset(variables, attrs=attrs).set_coords(sorted(coord_names & variables.keys()))
+    ds.encoding = {"unlimited_dims": unlimited, "source": source}
+    return ds
 
 
 #: (resolved path, mtime, size) -> Dataset: the files :func:`open_shared` has read so far

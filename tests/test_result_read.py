@@ -2,7 +2,7 @@
 (result._read_dataset): it must be the Dataset xarray's ``open_dataset(decode_times=False)
 .load()`` gives — variables in the same order, the same coordinates and indexes, dtypes
 (fixed-width strings, int8 flags, int32), raw values, attributes with their types and the
-``coordinates`` encoding (which write_netcdf reuses when a Dataset read is written again) — for
+encodings (write_netcdf reuses ``coordinates`` when a Dataset read is written again) — for
 run results, summaries and batch files; files with an encoding it does not decode go through
 xarray."""
 import numpy as np
@@ -41,7 +41,11 @@ def assert_same_dataset(a, b):
         for q in va.attrs:
             assert type(va.attrs[q]) is type(vb.attrs[q]), (k, q)
             assert np.array_equal(va.attrs[q], vb.attrs[q]), (k, q)
-        assert va.encoding.get("coordinates") == vb.encoding.get("coordinates"), k
+        assert list(va.encoding) == list(vb.encoding), (k, va.encoding, vb.encoding)
+        for q, x in va.encoding.items():   # _FillValue: NaN
+            y = vb.encoding[q]
+            assert type(x) is type(y) and (x == y or x != x and y != y), (k, q, x, y)
+    assert a.encoding == b.encoding
 
 
 @pytest.fixture(scope="module")
