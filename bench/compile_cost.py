@@ -31,7 +31,9 @@ workflow's compile jobs run it) of the sources at git revision ``REV`` (``git ar
 temporary folder) against this tree, interleaved (before, after, before, ...; ``--repeats``
 rounds, medians): per kernel alone (``--kernels NAME``, an empty cache each) and the workflow's
 two compile jobs started together on one empty cache (:data:`JOBS`: the CPU of both, the wall
-time of each). Writes ``compile_cost_ab.json`` and ``compile_cost_ab.md``.
+time of each). ``--after REV`` compares against revision ``REV`` instead of this tree;
+``--kernels ""`` measures the jobs only. Writes ``compile_cost_ab.json`` and
+``compile_cost_ab.md``.
 """
 from __future__ import annotations
 
@@ -268,20 +270,24 @@ def _cold_compiles(tree: Path, parts) -> list:
         return out
 
 
-def before_after(rev: str, names, repeats: int) -> dict:
-    """Cold ``bumpsim compile`` of revision ``rev`` against this tree, interleaved (module
-    doc): ``{"kernels": {name: {"before": [cpu...], "after": [...]}}, "jobs": {"before":
+def before_after(rev: str, names, repeats: int, after: str | None = None) -> dict:
+    """Cold ``bumpsim compile`` of revision ``rev`` against this tree (or revision ``after``),
+    interleaved (module doc): ``{"kernels": {name: {"before": [cpu...], "after": [...]}}, "jobs": {"before":
     [[{wall, cpu} per job] per round], "after": ...}}``."""
     import io
     import tarfile
 
-    res = {"rev": rev, "kernels": {n: {"before": [], "after": []} for n in names},
+    res = {"rev": rev, "after_rev": after, "kernels": {n: {"before": [], "after": []} for n in names},
            "jobs": {"before": [], "after": []}}
-    with tempfile.TemporaryDirectory(prefix="compile-before-") as old:
-        tar = subprocess.run(["git", "-C", str(ROOT), "archive", rev], check=True,
+    def extract(revision, folder):
+        tar = subprocess.run(["git", "-C", str(ROOT), "archive", revision], check=True,
                              capture_output=True).stdout
-        tarfile.open(fileobj=io.BytesIO(tar)).extractall(old)
-        trees = {"before": Path(old), "after": ROOT}
+        tarfile.open(fileobj=io.BytesIO(tar)).extractall(folder)
+        return Path(folder)
+
+    with tempfile.TemporaryDirectory(prefix="compile-before-") as old, \
+            tempfile.TemporaryDirectory(prefix="compile-after-") as new:
+        trees = {"before": extract(rev, old), "after": extract(after, new) if after else ROOT}
         for i in range(repeats):
             for name in names:
                 for which, tree in trees.items():
@@ -301,7 +307,8 @@ def markdown_ab(res, meta, load_end) -> str:
     lines = ["# Cold `bumpsim compile` before/after (bench/compile_cost.py --before)\n",
              f"{meta['cpu']}, {meta['logical_cpus']} logical CPUs (shared); load average "
              f"{meta['load_average'][0]:.2f} at start, {load_end:.2f} at end. Before = "
-             f"revision `{res['rev']}`, after = this tree; {n} interleaved rounds, medians "
+             f"revision `{res['rev']}`, after = "
+             f"{'revision `' + res['after_rev'] + '`' if res.get('after_rev') else 'this tree'}; {n} interleaved rounds, medians "
              "(CPU = user + sys of the process and of the processes it waited for: the AOT "
              "build process, gcc). An empty `NUMBA_CACHE_DIR` for every process (kernels "
              "alone) or for each pair of jobs.\n"]
@@ -336,11 +343,15 @@ def main(argv=None):
                    help="also AOT vs JIT kernel speed (needs `bumpsim compile` done)")
     p.add_argument("--before", metavar="REV", default=None,
                    help="cold `bumpsim compile` of git revision REV against this tree")
+    p.add_argument("--after", metavar="REV", default=None,
+                   help="with --before: compare against git revision REV instead of this tree "
+                        "(the tree may change while the rounds run)")
     p.add_argument("--repeats", type=int, default=3, help="rounds of --before")
     a = p.parse_args(argv)
     meta = machine()
     if a.before:
-        res = before_after(a.before, a.kernels.split(","), a.repeats)
+        res = before_after(a.before, [n for n in a.kernels.split(",") if n], a.repeats,
+                           a.after)
         load_end = os.getloadavg()[0]
         write_json({"machine": meta, "load_end": load_end, **res}, "compile_cost_ab.json")
         write_text(markdown_ab(res, meta, load_end), "compile_cost_ab.md")

@@ -30,6 +30,19 @@ N_IMPACT = 4    # t x disc vn
 #: exchangeable energy (:func:`growth_limit`) is stopped as ``unstable`` (both DEM kernels)
 ENERGY_GROWTH_TOL = 0.01
 
+#: typed constants for the kernels' loop variables (counters, row indices, flags): a global
+#: numpy scalar is typed ``int64``/``bool``, a literal ``0``/``-1``/``False`` is typed
+#: ``Literal[int](0)``/``Literal[bool](False)`` until a later assignment widens it. Started from a
+#: literal, such a variable changes type in every round of numba's type inference that reaches
+#: it through a loop's back edge (each round re-resolves every call and operator of the kernel:
+#: 5 rounds instead of 2 for the DEM kernels), and a jitted callee it is passed to is compiled
+#: for the literal type first (a whole specialization, never used). Same values, same machine
+#: code but for constant folding (docs/performance.md §6g.kcompile).
+I0 = np.int64(0)
+I_1 = np.int64(-1)
+NO = np.bool_(False)
+YES = np.bool_(True)
+
 
 @numba.njit(**_JIT)
 def growth_limit(e_0, w_y, y0, y_floor):
@@ -144,20 +157,27 @@ def grow(a, rows):
     return b
 
 
+_NO_LIMIT = np.int64(np.iinfo(np.int64).max)   # a constant: no np.iinfo overload to compile
+
+
 @numba.njit(**_JIT)
 def capacity(buf, limit):
     """Rows usable before ``buf`` must grow; ``limit`` rows are never exceeded (no growth due)."""
     if buf.shape[0] >= limit:
-        return np.iinfo(np.int64).max
+        return _NO_LIMIT
     return buf.shape[0]
 
 
 @numba.njit(**_JIT)
 def contact_buffers(m):
     """Per-contact scratch arrays for ``m`` contacts: normal ``n_x``, ``n_y``, overlap, elastic
-    force, dashpot coefficient (zeros) and the active flag (True)."""
-    return (np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m),
-            np.ones(m, dtype=np.bool_))
+    force, dashpot coefficient (zeros) and the active flag (True; filled by a loop: the
+    kernels' ``np.zeros(n, dtype=np.bool_)`` is compiled anyway, ``np.ones`` would be one more
+    overload to compile)."""
+    on = np.zeros(m, dtype=np.bool_)
+    for k in range(m):
+        on[k] = True
+    return np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(m), on
 
 
 @numba.njit(**_JIT)

@@ -45,7 +45,7 @@ import numpy as np
 
 from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
 from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
-from .common import (ENERGY_GROWTH_TOL, N_COLL, N_IMPACT, N_SAMPLE, below_crests,
+from .common import (I0, I_1, NO, YES, ENERGY_GROWTH_TOL, N_COLL, N_IMPACT, N_SAMPLE, below_crests,
                      close_collision, closing_kick, contact_buffers, gravity_terms, growth_limit, grown, move_pointer, open_collision, peak_strain,
                      potential, record_impact, rest_clock, write_sample)
 from .shear import N_DIAG, N_FRICTION, closing_kick_shear, shear_springs
@@ -68,7 +68,7 @@ def _contacts(x, y, ox, oy, orad, i, lo, hi, cx, creach, cbound, cstart, ex, ey,
     contact point on the body disc's surface, SPEC §9.2), overlap, elastic force, dashpot
     coefficient, stiffness. Returns the count, or -1 on overflow. ``creach_max`` = the largest
     ``creach``: a body higher than it (flight) passes no clump's test, and none is looked at."""
-    nc = 0
+    nc = I0
     na = ox.shape[0]
     j_end = hi[i] + 1
     r_top = creach_max * (1.0 + tol)
@@ -274,7 +274,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     cj = np.zeros(MAX_CONTACTS, dtype=np.int64)
     ca = np.zeros(MAX_CONTACTS, dtype=np.int64)
     cb = np.zeros(MAX_CONTACTS, dtype=np.int64)
-    nx, ny, ovl, fe, cc, on = contact_buffers(MAX_CONTACTS)
+    nx, ny, ovl, fe, cc, on = contact_buffers(np.int64(MAX_CONTACTS))  # int64 (common.I0)
     lev = np.zeros(MAX_CONTACTS)
     lt = np.zeros(MAX_CONTACTS)
     kk = np.zeros(MAX_CONTACTS)
@@ -316,7 +316,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     for a in range(na):
         ox[a] = ct * bx[a] - st * by[a]
         oy[a] = st * bx[a] + ct * by[a]
-    i = 0
+    i = I0
     while i + 1 < n and x >= cx[i + 1]:
         i += 1
     # pairs touching (within round-off) at the start are not impacts
@@ -324,7 +324,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                        stiff, damp, law, stiff_mode, 1e-9, creach_max, cj, ca, cb, nx, ny, lev,
                        lt, ovl, fe, cc, kk)
     if n_prev < 0:
-        n_prev = 0
+        n_prev = I0
     for k in range(n_prev):
         prev_key[k] = ca[k] * n_base + cb[k]
         touched[cj[k]] = True
@@ -335,7 +335,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                    stiff, damp, law, stiff_mode, 0.0, creach_max, cj, ca, cb, nx, ny, lev, lt,
                    ovl, fe, cc, kk)
     if nc < 0:
-        nc = 0
+        nc = I0
     fx = 0.0
     fy = 0.0
     tq = 0.0
@@ -356,7 +356,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     e_sh = 0.0            # work done on the shear springs
     t_roll = 0.0          # time in contact with no contact sliding, time with one sliding
     t_slide = 0.0
-    n_slide = 0
+    n_slide = I0
     qsx = 0.0             # generalised shear spring force of the last evaluation (zero at t = 0)
     qsy = 0.0
     qst = 0.0
@@ -364,16 +364,16 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     e_limit = growth_limit(e_0, w_y, y0, y_floor)
     slope_tol = ENERGY_GROWTH_TOL * abs(w_x)   # the guard grows along a slope (0 when level)
     t = 0.0
-    steps = 0
-    n_s = 0
-    n_c = 0
-    n_i = 0
+    steps = I0
+    n_s = I0
+    n_c = I0
+    n_i = I0
     next_out = 0.0
     slow_since = -1.0
     status = RUNNING
-    pend = -1
-    pend_clump = -1
-    pend_seen_out = False
+    pend = I_1
+    pend_clump = I_1
+    pend_seen_out = NO
     max_steps = int(math.ceil(t_max / dt))
 
     while True:
@@ -424,7 +424,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                        lt, ovl, fe, cc, kk)
         overflow = nc < 0
         if overflow:
-            nc = 0
+            nc = I0
         for k in range(nc):
             on[k] = True
         de_mu = 0.0
@@ -436,7 +436,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                                            shear_coef, shear_damp, friction, dt, vhx, vhy,
                                            whz, fs, sl, cs, diag)
         # one call site per kick (inlined); no_tension repeats the kick at most 3 times
-        n_kick = 0
+        n_kick = I0
         while True:
             if fric:
                 vx, vy, w = closing_kick_shear(vhx, vhy, whz, nc, nx, ny, lev, lt, fe, cc, fs,
@@ -450,13 +450,13 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             if not no_tension or n_kick == 3:
                 break
             n_kick += 1
-            changed = False
+            changed = NO
             for k in range(nc):
                 if on[k]:
                     vn = -(vx * nx[k] + vy * ny[k] + w * lev[k])
                     if fe[k] + cc[k] * vn < 0.0:
                         on[k] = False
-                        changed = True
+                        changed = YES
             if not changed:
                 break
         fx = 0.0
@@ -478,7 +478,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
             power_new += (f - fe[k]) * vn
             e_s += strain_energy(law, kk[k], ovl[k])
             if ovl[k] > 0.5 * min(brad[ca[k]], er[cb[k]]):
-                bad = True
+                bad = YES
             if fric:
                 vt = -vx * ny[k] + vy * nx[k] + w * lt[k]
                 ft = fs[k] - cs[k] * vt        # spring + shear dashpot, along t
@@ -511,10 +511,10 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
         # ---- contact bookkeeping: impacts (pair onsets), primary collisions (new clumps)
         for k in range(nc):
             key = ca[k] * n_base + cb[k]
-            seen = False
+            seen = NO
             for q in range(n_prev):
                 if prev_key[q] == key:
-                    seen = True
+                    seen = YES
                     break
             if seen:
                 continue
@@ -531,25 +531,25 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                                + e_s + e_sh + potential(w_x, w_y, x, y, x0, y0), e_beta + e_mu)
                 pend = n_c
                 pend_clump = j
-                pend_seen_out = False
+                pend_seen_out = NO
                 n_c += 1
         peak_strain(colls, n_c, e_s)
         # end of the pending impact's impulsive phase (its deepest pair with that clump)
         if pend >= 0:
-            kbest = -1
+            kbest = I_1
             for k in range(nc):
                 if cj[k] == pend_clump and (kbest < 0 or ovl[k] > ovl[kbest]):
                     kbest = k
             if kbest >= 0:
                 vn = -(vx * nx[kbest] + vy * ny[kbest] + w * lev[kbest])
                 if vn < 0.0:
-                    pend_seen_out = True
+                    pend_seen_out = YES
                 elif pend_seen_out:
                     close_collision(colls, pend, vx, e_beta + e_mu)
-                    pend = -1
+                    pend = I_1
             else:
                 close_collision(colls, pend, vx, e_beta + e_mu)
-                pend = -1
+                pend = I_1
         for k in range(nc):
             prev_key[k] = ca[k] * n_base + cb[k]
             if fric:
@@ -579,7 +579,7 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
                                             hi, cx, creach, cbound, cstart, ex, ey, er, bx, by,
                                             brad)
             else:
-                trapped = False
+                trapped = NO
             slow_since, at_rest = rest_clock(trapped, t, slow_since, rest_time)
             if at_rest:
                 status = REST

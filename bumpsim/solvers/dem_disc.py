@@ -59,7 +59,7 @@ import numpy as np
 
 from ..contact import DASHPOT_NO_TENSION, dashpot_coefficient, elastic_force, strain_energy
 from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, TRAPPED, UNSTABLE
-from .common import (ENERGY_GROWTH_TOL, N_COLL, N_IMPACT, N_SAMPLE, below_crests, capacity,
+from .common import (I0, I_1, NO, YES, ENERGY_GROWTH_TOL, N_COLL, N_IMPACT, N_SAMPLE, below_crests, capacity,
                      close_collision, closing_kick, contact_buffers, gravity_terms, grow,
                      growth_limit, grown, move_pointer, open_collision, peak_strain, potential, record_impact, rest_clock,
                      write_sample)
@@ -83,7 +83,7 @@ def _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode, 
     (index, normal, overlap, elastic force, dashpot coefficient, strain energy) and returns their
     number (capped at MAX_CONTACTS).
     """
-    nc = 0
+    nc = I0
     w2 = w2_of - y * y
     j_end = hi[i] + 1
     if w2 <= 0.0:             # above every disc's reach (flight): no disc passes the test
@@ -153,7 +153,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     impacts = np.zeros((min(max_impacts, _GROW_ROWS), N_IMPACT))
     touched = np.zeros(n, dtype=np.bool_)
     idx = np.zeros(MAX_CONTACTS, dtype=np.int64)
-    nx, ny, ovl, fe, cc, on = contact_buffers(MAX_CONTACTS)
+    nx, ny, ovl, fe, cc, on = contact_buffers(np.int64(MAX_CONTACTS))  # int64 (common.I0)
     es = np.zeros(MAX_CONTACTS)
     prev_idx = np.zeros(MAX_CONTACTS + 1, dtype=np.int64)
     h = 0.5 * dt / mass
@@ -178,7 +178,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     fy = 0.0
     power = 0.0
     e_s = 0.0
-    start_bad = False
+    start_bad = NO
     for k in range(nc):
         vn = -(vx * nx[k] + vy * ny[k])
         f = fe[k] + cc[k] * vn
@@ -190,7 +190,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
         e_s += es[k]
         touched[idx[k]] = True
         if ovl[k] > max_overlap[idx[k]]:
-            start_bad = True
+            start_bad = YES
     # contacts of the previous step (ascending j); the body starts resting on its start disc,
     # which is not a collision (nor an impact), so it counts as a contact already there
     n_prev = nc
@@ -198,10 +198,10 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
         prev_idx[k] = idx[k]
     if 0 <= start_index < n:
         touched[start_index] = True
-        listed = False
+        listed = NO
         for k in range(nc):
             if idx[k] == start_index:
-                listed = True
+                listed = YES
         if not listed:
             prev_idx[n_prev] = start_index
             n_prev += 1
@@ -211,10 +211,10 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     e_trap = e_0 + e_limit      # E_m can never exceed e_trap − E_β again (trap test)
     slope_tol = ENERGY_GROWTH_TOL * abs(w_x)   # the guard grows along a slope (0 when level)
     t = 0.0
-    steps = 0
-    n_s = 0
-    n_c = 0
-    n_i = 0
+    steps = I0
+    n_s = I0
+    n_c = I0
+    n_i = I0
     next_out = 0.0
     out_thr = next_out - out_tol
     slow_since = -1.0
@@ -227,11 +227,11 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
         power = 0.0
         out_thr = -math.inf
     # pending primary collision (its "after" values are taken when the impulsive phase ends)
-    pend = -1          # row in colls
-    pend_disc = -1
-    pend_seen_out = False
+    pend = I_1          # row in colls
+    pend_disc = I_1
+    pend_seen_out = NO
     max_steps = int(math.ceil(t_max / dt))
-    done = False
+    done = NO
 
     while not done:
         # grow the buffers here, outside the time loop, so that inside it they are invariant
@@ -260,7 +260,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
                 next_out += output_every
                 out_thr = next_out - out_tol
             if status != RUNNING:
-                done = True
+                done = YES
                 break
             if steps >= max_steps:
                 status = T_MAX
@@ -292,26 +292,26 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
             nc = _contacts(x, y, i, lo, hi, base_x, reach, stiffness, damp, law, stiff_mode,
                            w2_of, idx, nx, ny, ovl, fe, cc, es)
             # one call site of the (inlined) kick; no_tension repeats it at most 3 times
-            n_kick = 0
+            n_kick = I0
             while True:
                 vx, vy = closing_kick(vhx, vhy, nc, nx, ny, fe, cc, on, h, gxdt2, gydt2)
                 if not no_tension or n_kick == 3:
                     break
                 n_kick += 1
-                changed = False
+                changed = NO
                 for k in range(nc):
                     if on[k]:
                         vn = -(vx * nx[k] + vy * ny[k])
                         if fe[k] + cc[k] * vn < 0.0:
                             on[k] = False
-                            changed = True
+                            changed = YES
                 if not changed:
                     break
             fx = 0.0
             fy = 0.0
             power_new = 0.0
             e_s = 0.0
-            bad = False
+            bad = NO
             for k in range(nc):
                 vn = -(vx * nx[k] + vy * ny[k])
                 if on[k]:
@@ -324,7 +324,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
                 power_new += (f - fe[k]) * vn
                 e_s += es[k]
                 if ovl[k] > max_overlap[idx[k]]:
-                    bad = True
+                    bad = YES
             if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(vx)
                     and math.isfinite(vy) and math.isfinite(fx) and math.isfinite(fy)
                     and math.isfinite(power_new)):
@@ -376,7 +376,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
                                        + potential(w_x, w_y, x, y, x0, y0), e_beta)
                         pend = n_c
                         pend_disc = j
-                        pend_seen_out = False
+                        pend_seen_out = NO
                         n_c += 1
                 for k in range(nc):
                     prev_idx[k] = idx[k]
@@ -385,19 +385,19 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
             # end of the pending impact's impulsive phase: restitution over (δ̇ back to >= 0)
             # or contact lost
             if pend >= 0:
-                found = False
+                found = NO
                 for k in range(nc):
                     if idx[k] == pend_disc:
-                        found = True
+                        found = YES
                         vn = -(vx * nx[k] + vy * ny[k])
                         if vn < 0.0:
-                            pend_seen_out = True
+                            pend_seen_out = YES
                         elif pend_seen_out:
                             close_collision(colls, pend, vx, e_beta)
-                            pend = -1
+                            pend = I_1
                 if pend >= 0 and not found:
                     close_collision(colls, pend, vx, e_beta)
-                    pend = -1
+                    pend = I_1
 
             # ---- health and rest
             v2 = vx * vx + vy * vy

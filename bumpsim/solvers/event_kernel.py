@@ -40,7 +40,7 @@ import numpy as np
 
 from ..trajectory import OFF_SUBSTRATE, REST, RUNNING, T_MAX, UNSTABLE
 from .arc import ARC_DETACH, ARC_TURN, arc_next, arc_psi, arc_samples, arc_time
-from .common import grow
+from .common import I0, I_1, NO, YES, grow
 from .flight import first_contact, hypot, reach_box
 
 # motion modes
@@ -69,10 +69,43 @@ def _contact_mode(cx, R, th, g, x, y, vx, vy):
 
 
 @numba.njit(cache=True)
+def _search_left(a, v):
+    """``np.searchsorted(a, v, side="left")`` of a sorted float array and a float, the same
+    bisection and comparison as numba's (NaN sorted last: ``m < v or (v is NaN and m is not)``)
+    written out: numba's generic version compiles its complex and datetime branches too
+    (~0.7 s of CPU per side and caller, docs/performance.md §6g.kcompile)."""
+    lo = I0
+    hi = a.shape[0]
+    while lo < hi:
+        mid = lo + ((hi - lo) >> 1)
+        m = a[mid]
+        if m < v or (v != v and m == m):
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@numba.njit(cache=True)
+def _search_right(a, v):
+    """``np.searchsorted(a, v, side="right")`` (as :func:`_search_left`; numba's comparison:
+    ``v is NaN or m <= v``)."""
+    lo = I0
+    hi = a.shape[0]
+    while lo < hi:
+        mid = lo + ((hi - lo) >> 1)
+        if v != v or a[mid] <= v:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@numba.njit(cache=True)
 def _arc_at(env_xr, x):
     """Envelope arc whose x-interval contains ``x`` (clipped to the first/last arc)."""
     n = env_xr.shape[0]
-    i = np.searchsorted(env_xr, x, side="left")
+    i = _search_left(env_xr, x)
     return min(i, n - 1)
 
 
@@ -155,26 +188,26 @@ def event_kernel(env_cx, env_R, env_e, env_disc, env_xr, phi_lo, phi_hi, corner_
     work = np.zeros((9, 7))
 
     segs = np.zeros((256, _SEG_COLS))
-    ns = 0
+    ns = I0
     imps = np.zeros((64, 4))
-    ni = 0
+    ni = I0
     colls = np.zeros((n_arcs + 1, 8))
-    nc = 0
+    nc = I0
     touched = np.zeros(n_arcs, dtype=np.bool_)
     E_beta = 0.0
     x_first_turn = math.nan
-    n_cuts = 0
-    stop = STOP_NONE
+    n_cuts = I0
+    stop = np.int64(STOP_NONE)
 
     t = 0.0
     x, y, vx, vy = x0, y0, vx0, vy0
     x_start, y_start = x0, y0
-    status = RUNNING
-    events = 0
+    status = np.int64(RUNNING)     # int64 from the start (common.I0)
+    events = I0
     mode, mode_arc, left_zero = FLY, -1, 0
 
     # ---- initial contact state ---------------------------------------------------------------
-    pending_impact = -1
+    pending_impact = I_1
     if start_arc >= 0:
         i0 = start_arc
         touched[i0] = True
@@ -190,10 +223,10 @@ def event_kernel(env_cx, env_R, env_e, env_disc, env_xr, phi_lo, phi_hi, corner_
         else:
             pending_impact = i0
             events += 1
-    rest_corner = -1
-    stop_arc = -1
+    rest_corner = I_1
+    stop_arc = I_1
     x_init, y_init, vx_init, vy_init = x, y, vx, vy
-    first = True
+    first = YES
     while True:
         # ---- an impact (the start's or an event's), then the rest rule ------------------------
         if pending_impact >= 0:
@@ -201,7 +234,7 @@ def event_kernel(env_cx, env_R, env_e, env_disc, env_xr, phi_lo, phi_hi, corner_
             if stop_dir != 0 and (i - start_arc) * stop_dir > 0 and not touched[i]:
                 status, stop, stop_arc = T_MAX, STOP_NEW_DISC, i
                 break
-            pending_impact = -1
+            pending_impact = I_1
             cx = env_cx[i]
             nx, ny = x - cx, y
             nn = hypot(nx, ny)
@@ -258,7 +291,7 @@ def event_kernel(env_cx, env_R, env_e, env_disc, env_xr, phi_lo, phi_hi, corner_
                 if c >= 0:
                     status, rest_corner = REST, c
         if first:
-            first = False
+            first = NO
             x_init, y_init = x, y
             vx_init, vy_init = vx, vy
         if status != RUNNING:
@@ -341,8 +374,8 @@ def event_kernel(env_cx, env_R, env_e, env_disc, env_xr, phi_lo, phi_hi, corner_
             xa, xb, _ = reach_box(x, y, vx, vy, gx, gy, T)
             # candidate circles: every envelope circle that can reach the flight's x-range
             # (centres are sorted; the first entry into the union is always on the envelope)
-            lo = np.searchsorted(env_cx, xa - R_max, side="left")
-            hi = np.searchsorted(env_cx, xb + R_max, side="right")
+            lo = _search_left(env_cx, xa - R_max)
+            hi = _search_right(env_cx, xb + R_max)
             left = mode_arc if lo <= mode_arc < hi else -1
             th_c, ih = first_contact(x, y, vx, vy, gx, gy, env_cx, env_R, lo, hi, left,
                                      left_zero, T, work)

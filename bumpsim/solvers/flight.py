@@ -11,6 +11,8 @@ import math
 import numba
 import numpy as np
 
+from .common import I_1
+
 #: relative tolerance of "the point lies on circle k": |D² - R²| <= ON_CIRCLE_TOL R²
 ON_CIRCLE_TOL = 1e-12
 
@@ -198,7 +200,7 @@ def first_contact(x0, y0, vx, vy, gx, gy, cx, R, lo, hi, left, left_zero, T, wor
     ``work``: scratch array of shape (9, 7) (rows 0-4 derivative chain, 5 the quartic, 6 the
     reduced polynomial, 7-8 brackets). Returns ``(t, i)``, ``i = -1`` if none."""
     best_t = T
-    best = -1
+    best = I_1
     c = work[5]
     a = work[6]
     D = work[:5, :5]
