@@ -148,3 +148,108 @@ def test_compile_command(built, tmp_path):
     p = subprocess.run(cmd + ["--kernels", "disc,nope"], env=env, capture_output=True,
                        text=True, cwd=tmp_path)
     assert p.returncode == 2 and "nope" in p.stderr
+
+
+#: runs whose Python side once imported numba although the AOT modules hold their kernels: the
+#: event solver and the pitch map (stop codes from event_kernel), the paper's algorithm (its
+#: module made the dispatchers at import), ``solver.end: trapped`` (common.growth_limit)
+NO_NUMBA_SCENES = [["solver.method=event", "surface.kind=mixed"],
+                   ["solver.method=event", "surface.slope=4", "surface.count=30"],
+                   ["solver.method=paper"],
+                   ["solver.end=trapped", "surface.kind=mixed", "surface.count=40"]]
+
+
+def test_event_paper_and_trapped_runs_import_no_numba(built, tmp_path):
+    """With the AOT modules, a process of event, pitch-map, paper and trapped runs never imports
+    numba (~0.25 s of each workflow job that has such runs); without them (``BUMPSIM_AOT=0``)
+    the same runs go through numba's JIT; both give the same file, byte for byte."""
+    root, _ = built
+    code = ("import sys, bumpsim.cli as c\n"
+            f"for i, sets in enumerate({NO_NUMBA_SCENES!r}):\n"
+            "    args = ['run', '-q', '-o', sys.argv[1] + f'/{i}.nc']\n"
+            "    c.main(args + [a for s in sets for a in ('--set', s)])\n"
+            "from bumpsim.solvers import pitch_map\n"
+            "print(pitch_map.steady_state(0.04, 0.01, 0.1, 0.5, 2.0) is None,\n"
+            "      pitch_map.steady_state(0.04, 0.01, 0.1, 0.5, 6.0) is None)\n"
+            "print('numba' in sys.modules)")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(root), PYTHONPATH=str(ROOT), CI="true")
+    outs = {}
+    for out, aot_on in (("aot", "1"), ("jit", "0")):
+        (tmp_path / out).mkdir()
+        p = subprocess.run([sys.executable, "-c", code, str(tmp_path / out)], check=True,
+                           capture_output=True, text=True, cwd=tmp_path,
+                           env=dict(env, BUMPSIM_AOT=aot_on))
+        outs[out] = p.stdout.splitlines()
+        assert outs[out][-1] == ("False" if aot_on == "1" else "True"), p.stdout
+    assert outs["aot"][:-1] == outs["jit"][:-1]
+    import netCDF4
+
+    for i in range(len(NO_NUMBA_SCENES)):
+        with netCDF4.Dataset(tmp_path / "aot" / f"{i}.nc") as a, \
+                netCDF4.Dataset(tmp_path / "jit" / f"{i}.nc") as b:
+            assert set(a.variables) == set(b.variables)
+            for v in a.variables:
+                assert np.asarray(a[v][:]).tobytes() == np.asarray(b[v][:]).tobytes(), (i, v)
+
+
+def test_numba_free_copies_equal_the_kernel_modules():
+    """The stop codes and the growth limit the Python side keeps without numba are the kernel
+    modules' own (values; the limit to the bit, on random inputs)."""
+    from bumpsim.solvers import common, driver, event, event_kernel
+
+    for name in ("STOP_NONE", "STOP_EVENT_CAP", "STOP_NON_FINITE", "STOP_CREST_EQUILIBRIUM",
+                 "STOP_BELOW_BASE", "STOP_NEW_DISC"):
+        assert getattr(event, name) == getattr(event_kernel, name), name
+    assert driver.ENERGY_GROWTH_TOL == common.ENERGY_GROWTH_TOL
+    rng = np.random.default_rng(7)
+    for _ in range(2000):
+        e_0, w_y = rng.uniform(0, 10), rng.uniform(0, 100)
+        y0, y_floor = rng.normal(size=2)
+        for args in ((e_0, w_y, y0, y_floor), (np.float64(e_0), w_y, np.float64(y0), y_floor)):
+            a = driver.growth_limit(*args)
+            b = common.growth_limit.py_func(*args)
+            assert type(a) is type(b) and a == b
+            assert a == common.growth_limit(*args)
+
+
+def test_fast_type_key_equals_the_plain_one():
+    """:func:`aot.type_key`'s shortcuts (exact scalar types, remembered array keys) give the
+    keys of :func:`aot._arg_key`, argument by argument."""
+    a = np.zeros((3, 4))
+    ro = np.ones(5)
+    ro.flags.writeable = False
+
+    class F(float):
+        pass
+
+    class A(np.ndarray):
+        pass
+
+    values = [1.0, 0, -3, 2 ** 63, -(2 ** 63), True, False, np.bool_(True), np.float64(2.0),
+              np.float32(1.0), np.int64(3), np.int32(3), np.int16(3), np.uint64(3), F(1.0),
+              a, a.T, a[:, ::2], a[0], a.astype(np.int32), a.astype(">f8"), ro,
+              np.zeros(0), np.zeros((2, 0)), np.empty(3, dtype=bool), a.view(A),
+              "x", None, object(), [1.0]]
+    for v in values:
+        for _ in range(2):                    # the second time from the remembered keys
+            assert aot.type_key((v,)) == (None if aot._arg_key(v) is None
+                                          else (aot._arg_key(v),)), v
+    keyed = [v for v in values if aot._arg_key(v) is not None]
+    assert len(keyed) == len(values) - 5
+    assert aot.type_key(keyed) == tuple(aot._arg_key(v) for v in keyed)
+    assert aot.type_key((1.0, "x")) is None and aot.type_key(()) == ()
+
+
+def test_bound_kernel_calls(monkeypatch):
+    """``_Kernel.bind``: the export of the whole argument list's key; the JIT for a key with no
+    export (recorded as a miss) or an argument without a key."""
+    a = np.zeros(4)
+    k = kernels._Kernel.__new__(kernels._Kernel)
+    k.name, k.misses = "event", []
+    k.table = {aot.type_key((a, 1, 1.0)): lambda *args: ("aot", args)}
+    monkeypatch.setattr(kernels, "jit_kernel", lambda name: (lambda *args: ("jit", args)))
+    f = k.bind(a)
+    assert f(1, 1.0) == ("aot", (a, 1, 1.0))
+    assert f(1.0, 1.0)[0] == "jit" and len(k.misses) == 1
+    assert f(1, "x")[0] == "jit"
+    assert k.bind(a[::2])(1, 1.0)[0] == "jit"

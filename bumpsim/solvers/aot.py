@@ -64,10 +64,40 @@ def _arg_key(v):
     return None
 
 
+#: :func:`_arg_key` of the scalar types whose key is their type alone (exact types: a subclass
+#: goes through :func:`_arg_key`)
+_SCALAR_KEYS = {t: _arg_key(t(0)) for t in (float, bool, np.bool_, np.float64, np.float32,
+                                            np.int64, np.int32)}
+_INT_KEY = _arg_key(0)
+#: ``(dtype, ndim, flags.num)`` of an ``np.ndarray`` -> its :func:`_arg_key` (everything that key
+#: is made of, so remembered per process; a dict lookup instead of ~1 µs of attribute reads)
+_ARRAY_KEYS: dict = {}
+
+
 def type_key(args) -> tuple | None:
-    """:func:`_arg_key` of every argument, or None if one of them has no key."""
-    key = tuple(_arg_key(v) for v in args)
-    return None if None in key else key
+    """:func:`_arg_key` of every argument, or None if one of them has no key.
+
+    The same keys as ``tuple(_arg_key(v) for v in args)`` (tested), faster: the kernels'
+    dispatch (:mod:`.kernels`) runs it per call, and the pitch map calls the event kernel
+    thousands of times per steady state with 27 arguments (~30 µs per call before)."""
+    key = []
+    for v in args:
+        t = type(v)
+        k = _SCALAR_KEYS.get(t)
+        if k is None:
+            if t is int:
+                k = _INT_KEY if -(2 ** 63) <= v < 2 ** 63 else None
+            elif t is np.ndarray:
+                a = (v.dtype, v.ndim, v.flags.num)
+                k = _ARRAY_KEYS.get(a)
+                if k is None:
+                    k = _ARRAY_KEYS[a] = _arg_key(v)
+            else:
+                k = _arg_key(v)
+            if k is None:
+                return None
+        key.append(k)
+    return tuple(key)
 
 
 # ----------------------------------------------------------------------------- cache key

@@ -135,6 +135,17 @@ def simulate_disc(scene, x0=None, y0=None, vx0=None, vy0=None) -> Trajectory:
     return _trajectory(scene, out, wall, dt, setup.stable_time_step(scene), MAX_IMPACTS)
 
 
+#: :data:`.common.ENERGY_GROWTH_TOL` (the same value, tested): :mod:`.common` imports numba
+ENERGY_GROWTH_TOL = 0.01
+
+
+def growth_limit(e_0, w_y, y0, y_floor):
+    """:func:`.common.growth_limit` run as Python (its ``py_func``: the same expression, the
+    same bits, tested), without importing numba (:mod:`.common` does: ~0.25 s of a process whose
+    kernels are ahead-of-time modules)."""
+    return ENERGY_GROWTH_TOL * (e_0 + w_y * max(y0 - y_floor, 0.0))
+
+
 def _end_trapped(scene, a, dt, x0, y0, vx0, vy0) -> Trajectory:
     """``solver.end: trapped`` (docs/performance.md §4b, :mod:`.equilibrium`): the kernel stops
     once the body can never leave its trough; if the reachable part of that trough holds exactly
@@ -148,7 +159,6 @@ def _end_trapped(scene, a, dt, x0, y0, vx0, vy0) -> Trajectory:
     ``t_trapped``: the run is then integrated again with that trough's barrier lowered below it
     (``trap_waits`` counts these)."""
     from . import equilibrium as eq
-    from .common import growth_limit
 
     a = dict(a, y_floor=eq.guard_floor(scene, a))
     off = np.zeros(len(scene.base_x), dtype=bool)
@@ -179,8 +189,8 @@ def _end_trapped(scene, a, dt, x0, y0, vx0, vy0) -> Trajectory:
         last = samples[n_s - 1]
         t, x, y, e_k, e_s, u, e_beta = (float(last[k]) for k in (0, 1, 2, 7, 8, 9, 10))
         e_0 = float(samples[0, 7] + samples[0, 8])
-        e_bound = e_0 + float(growth_limit.py_func(e_0, scene.body_mass * scene.gravity, y0,
-                                                   a["y_floor"])) - e_beta
+        e_bound = e_0 + float(growth_limit(e_0, scene.body_mass * scene.gravity, y0,
+                                           a["y_floor"])) - e_beta
         i = int(np.clip(np.searchsorted(scene.base_x, x, side="right") - 1, 0,
                         len(scene.base_x) - 1))
         # a disc of this trough not touched yet that the body can still reach would be a

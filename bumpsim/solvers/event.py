@@ -29,10 +29,14 @@ import numpy as np
 
 from ..trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, OFF_SUBSTRATE, REST, SAMPLE_FIELDS,
                           STATUS_NAMES, T_MAX, Trajectory)
-from . import event_kernel as ek
 from . import kernels
 from .profile import CentroidProfile
 from .setup import line_gravity
+
+#: the event kernel's stop codes (:mod:`.event_kernel` ``STOP_*``, the same values: tested),
+#: here so that a run through the ahead-of-time module imports neither that module nor numba
+STOP_NONE, STOP_EVENT_CAP, STOP_NON_FINITE, STOP_CREST_EQUILIBRIUM, STOP_BELOW_BASE = 0, 1, 2, 3, 4
+STOP_NEW_DISC = 5
 
 
 def tilted_troughs(prof: CentroidProfile, slope_rad: float):
@@ -127,10 +131,10 @@ def solve_event(base_x, base_r, body_radius, mass, restitution, x0, y0, vx0, vy0
              # calls have the same argument types, so numba compiles one specialization, not two
     wall = time.perf_counter() - wall0
     status = int(status)
-    reason = {ek.STOP_EVENT_CAP: f"event cap ({max_events}) reached",
-              ek.STOP_NON_FINITE: "non-finite state",
-              ek.STOP_CREST_EQUILIBRIUM: "equilibrium on a crest",
-              ek.STOP_BELOW_BASE: "fell below the base line"}.get(int(stop), "")
+    reason = {STOP_EVENT_CAP: f"event cap ({max_events}) reached",
+              STOP_NON_FINITE: "non-finite state",
+              STOP_CREST_EQUILIBRIUM: "equilibrium on a crest",
+              STOP_BELOW_BASE: "fell below the base line"}.get(int(stop), "")
     if not reason:
         reason = {REST: "rest rule met in a trough", T_MAX: "t_max reached",
                   OFF_SUBSTRATE: "the centre left [x_1, x_N]"}.get(status, "")

@@ -147,6 +147,23 @@ class _Kernel:
             self.misses.append(aot.type_key(args))
         return jit_kernel(self.name)(*args)
 
+    def bind(self, *head):
+        """``f(*tail)`` = ``self(*head, *tail)``, with the type key of ``head`` taken once (the
+        pitch map's calls share their 12 profile arrays: only the scalars' key per call). The
+        arrays of ``head`` must keep their dtype, shape and flags while ``f`` is used."""
+        head_key = aot.type_key(head)
+
+        def call(*tail):
+            if _probe is None and self.table and head_key is not None:
+                tail_key = aot.type_key(tail)
+                if tail_key is not None:
+                    fn = self.table.get(head_key + tail_key)
+                    if fn is not None:
+                        return fn(*head, *tail)
+            return self(*head, *tail)
+
+        return call
+
 
 def reload(name: str) -> _Kernel:
     """Forget kernel ``name``'s callable (after an AOT build) and make it anew."""

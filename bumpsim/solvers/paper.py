@@ -1,6 +1,7 @@
 """The paper's own time-stepped rigid-body algorithm (SPEC §3 ``paper``; paper §2.3, eqs. 4-38,
 flowchart Fig. 6) with the typos of SPEC §3 fixed, in a numba kernel (its whole ``@njit`` call
-graph lives in this module, STACK.md). It exists so that the paper's method, and its error
+graph lives in this module, STACK.md; the jitted functions are made on first access, so that a
+run through the kernel's ahead-of-time module, :mod:`.kernels`, never imports numba). It exists so that the paper's method, and its error
 against :mod:`bumpsim.solvers.event`, can be reproduced and measured (docs/rigid.md).
 """
 from __future__ import annotations
@@ -8,7 +9,6 @@ from __future__ import annotations
 import math
 import time
 
-import numba
 import numpy as np
 
 from ..trajectory import (COLLISION_FIELDS, IMPACT_FIELDS, OFF_SUBSTRATE, REST, RUNNING,
@@ -22,8 +22,18 @@ from .setup import line_gravity
 # ================================================================================================
 _FLY, _SLIDE = 0, 1
 
+#: the kernel and its callees: plain functions here, made ``@numba.njit(cache=True)``
+#: dispatchers on first access (PEP 562 ``__getattr__`` at the end of the module; numba's
+#: import costs ~0.25 s of a process that runs the ahead-of-time module instead)
+_JITTED: dict = {}
 
-@numba.njit(cache=True)
+
+def _jitted(fn):
+    _JITTED[fn.__name__] = fn
+    return fn
+
+
+@_jitted
 def _paper_arc_at(x, i, env_xr):
     """Current base disc by the §2.3.3 switch rule ("if x^t > x_j + r_j, disc j+1 becomes the
     current disc"), generalised to the envelope corners (both directions, any row)."""
@@ -35,7 +45,7 @@ def _paper_arc_at(x, i, env_xr):
     return i
 
 
-@numba.njit(cache=True)
+@_jitted
 def _paper_slide(x, y, w, cx, R, g, slope, cth, sth, tau):
     """One sliding update over ``tau`` (eqs. 29-38). ``w`` is the paper's ω, positive
     clockwise (§2.3.3: θ clockwise, γ anticlockwise). On a line inclined by ``slope`` (rad,
@@ -65,7 +75,7 @@ def _paper_slide(x, y, w, cx, R, g, slope, cth, sth, tau):
     return xn, yn, vxn, vyn, wn, turned
 
 
-@numba.njit(cache=True)
+@_jitted
 def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, gx, gy, x0, y0, vx0,
                   vy0, t_max, dt, every, max_imp, rebound_gravity):
     g = math.hypot(gx, gy)                            # gravity (gx, gy) in the line frame
@@ -328,3 +338,22 @@ def solve_paper(base_x, base_r, body_radius, mass, restitution, x0, y0, vx0, vy0
                      "x_first_turn": float(samples["x"][-1]) if st == REST else math.nan,
                      "rebound_gravity": int(bool(rebound_gravity))},
     )
+
+
+# the jitted functions' names resolve through __getattr__ (the plain functions leave the
+# namespace; the dispatchers take their place on first access, all at once: the kernel calls
+# the other two, which numba looks up in this namespace when it compiles it)
+for _name in _JITTED:
+    del globals()[_name]
+
+
+def __getattr__(name):
+    if name not in _JITTED:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    import numba
+
+    namespace = globals()
+    for fn_name, fn in _JITTED.items():
+        if fn_name not in namespace:
+            namespace[fn_name] = numba.njit(cache=True)(fn)
+    return namespace[name]

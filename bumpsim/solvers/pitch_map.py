@@ -23,9 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..trajectory import T_MAX
-from . import event_kernel as ek
 from . import kernels
-from .event import kernel_arrays
+from .event import STOP_NEW_DISC, kernel_arrays
 from .profile import CentroidProfile
 from .setup import line_gravity
 
@@ -71,6 +70,9 @@ class PitchMap:
         self.gx, self.gy = line_gravity(self.g, slope)
         self._static = kernel_arrays(prof, np.full(_ROW, float(restitution)),
                                      math.radians(slope))
+        # the map calls the event kernel thousands of times on these arrays: their part of the
+        # kernel's dispatch (kernels.py) is done once
+        self._kernel = kernels.kernel("event").bind(*self._static)
         self.R = float(prof.reach[0])
         self.cx = prof.base_x
         self.phi_lo, self.phi_hi = float(prof.phi_lo[1]), float(prof.phi_hi[1])
@@ -78,11 +80,10 @@ class PitchMap:
         self.start = _START[self.dir]
 
     def _run(self, x, y, vx, vy):
-        st = self._static
-        out = kernels.event_kernel(*st, 1.0, self.gx, self.gy, x, y, vx, vy, self.start,
-                                   self.t_max, 1e9, self.rest_speed, self.max_events, self.dir)
+        out = self._kernel(1.0, self.gx, self.gy, x, y, vx, vy, self.start, self.t_max, 1e9,
+                           self.rest_speed, self.max_events, self.dir)
         samp, status, stop, k = out[0], int(out[3]), int(out[5]), int(out[9])
-        if status != T_MAX or stop != ek.STOP_NEW_DISC:
+        if status != T_MAX or stop != STOP_NEW_DISC:
             return None                       # trapped, left the row, ... : no next touch
         t, xf, yf, vxf, vyf = (float(v) for v in samp[-1, :5])
         return math.atan2(yf, xf - self.cx[k]), vxf, vyf, t, (k - self.start) * self.dir
