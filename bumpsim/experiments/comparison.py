@@ -88,7 +88,7 @@ def compare(inputs: dict) -> list[Check]:
     (summaries). A missing input gives
     rows marked "not run". Every value is computed from the results.
     """
-    from ..result import open_result
+    from ..result import open_result, open_shared
 
     get = {k: open_result(v) for k, v in inputs.items() if v and Path(v).exists()}
     rows: list[Check] = []
@@ -126,17 +126,17 @@ def compare(inputs: dict) -> list[Check]:
             if d.sizes["run"] and e.sizes["run"]:
                 sd, se = float(d["S_stop"].values[0]), float(e["S_stop"].values[0])
                 kd, ke = int(d["rest_trough"].values[0]), int(e["rest_trough"].values[0])
-                rd = open_result(_run_path(inputs["validation"], str(d["case"].values[0])))
+                rd = open_shared(_run_path(inputs["validation"], str(d["case"].values[0])))
                 pitch = float(np.median(np.diff(rd["base_x"].values)))
                 c.set(f"DEM trough {kd} ({_fmt(sd, 4)} m), event {ke} ({_fmt(se, 4)} m): "
                       f"dS = {100 * abs(sd - se) / abs(se):.1f} % = "
                       f"{abs(sd - se) / pitch:.2f} pitch (one pitch = "
                       f"{100 * pitch / abs(se):.1f} % of S_event)", kd == ke)
-                re_ = open_result(_run_path(inputs["validation"], str(e["case"].values[0])))
+                re_ = open_shared(_run_path(inputs["validation"], str(e["case"].values[0])))
                 rms = _vx_rms(rd, re_) / v0
                 c2.set(f"{100 * rms:.1f} %", rms <= 0.10)
             if d.sizes["run"]:
-                rd = open_result(_run_path(inputs["validation"], str(d["case"].values[0])))
+                rd = open_shared(_run_path(inputs["validation"], str(d["case"].values[0])))
                 teeth, discs = _sawtooth_teeth(rd), int(d["discs_passed"].values[0])
                 c3.set(f"{teeth} teeth over {discs} discs", abs(teeth - discs) <= 2)
         rows += [c, c2, c3]
@@ -384,8 +384,9 @@ def compare(inputs: dict) -> list[Check]:
 
 
 def _incline_vbars(fr: xr.Dataset, summary_path) -> list[tuple]:
-    """(μ, v̄, regime) of the friction summary's runs on a slope (their run files beside it)."""
-    from ..result import open_result
+    """(μ, v̄, regime) of the friction summary's runs on a slope (their run files beside it:
+    only their global attributes are read, with netCDF4, as xarray reads them)."""
+    import netCDF4
 
     out = []
     if summary_path is None:
@@ -394,7 +395,8 @@ def _incline_vbars(fr: xr.Dataset, summary_path) -> list[tuple]:
         path = _run_path(Path(summary_path), case)
         if not case.startswith("slope~") or not path.exists():
             continue
-        a = open_result(path).attrs
+        with netCDF4.Dataset(path) as nc:
+            a = {k: nc.getncattr(k) for k in nc.ncattrs()}
         out.append((float(mu), float(a.get("v_bar", np.nan)), str(a.get("regime", "?"))))
     return sorted(out)
 
