@@ -6,7 +6,8 @@ and where it goes.
                                                             # interleaved with this one
 
 The scene is the LAMMPS comparison scene (``bench/lammps_compare.py``: body-mass damping,
-β = 0.5, 60 base discs, Δt = 1e-5 s, v0 = 1.0 m/s). Every repeat starts a fresh
+β = 0.5, 60 base discs, Δt = 1e-5 s, v0 = 1.0 m/s), or with ``--scene`` an event, pitch-map,
+paper or trapped run (:data:`SCENES`; results ``startup_<scene>.{json,md}``). Every repeat starts a fresh
 ``bumpsim run … -o out.nc`` process (the console script of the venv, with ``PYTHONPATH`` set to
 the tree under test) after one untimed run that fills the numba cache: *warm cache* timings.
 Trees are run interleaved (A B A B …) so load changes hit both alike; medians are reported,
@@ -39,6 +40,19 @@ from _common import ROOT, machine, md_table, write_json, write_text
 
 SETS = ["contact.damping_mass=body", "contact.damping=0.5", "surface.count=60",
         "solver.dt=1e-5", "start.vx=1.0"]
+#: ``--scene``: the LAMMPS comparison scene (default) and runs of the kinds whose process once
+#: imported numba with every kernel built ahead of time (docs/performance.md §6g.startup): the
+#: event solver, the pitch map (an event run on a uniform slope: its regime attributes iterate
+#: the map, thousands of event-kernel calls), the paper's algorithm, ``solver.end: trapped``
+SCENES = {
+    "lammps": SETS,
+    "event": ["solver.method=event", "surface.kind=mixed", "surface.count=80"],
+    "pitch_map": ["solver.method=event", "surface.slope=2", "surface.count=200",
+                  "solver.t_max=5"],
+    "paper": ["solver.method=paper", "solver.dt=1e-4"],
+    "trapped": ["solver.end=trapped", "surface.kind=mixed", "surface.count=80",
+                "start.disc=21", "start.vx=0.5", "contact.damping=0.9"],
+}
 BUMPSIM = Path(sys.executable).parent / "bumpsim"
 
 #: runs inside one fresh process and prints the time of each step as JSON
@@ -154,7 +168,8 @@ def markdown(res, meta, load_end, repeats) -> str:
              f"{meta['cpu']}, {meta['logical_cpus']} logical CPUs (shared); load average "
              f"{meta['load_average'][0]:.2f} at start, {load_end:.2f} at end; {repeats} "
              "interleaved repeats per tree, medians; warm numba cache. Scene: `bumpsim run "
-             + " ".join(f"--set {s}" for s in SETS) + "` (the LAMMPS comparison scene).\n"]
+             + " ".join(f"--set {s}" for s in SETS) + "`"
+             + (" (the LAMMPS comparison scene).\n" if SETS == SCENES["lammps"] else ".\n")]
     rows = []
     for name, r in res.items():
         c, u = np.array(r["cli"]), np.array(r["cli_cpu"])
@@ -191,7 +206,13 @@ def main(argv=None):
     p.add_argument("--jit-too", action="store_true",
                    help="also this tree with its AOT modules off (BUMPSIM_AOT=0: numba's JIT "
                         "cache), as '<name> (JIT)'")
+    p.add_argument("--scene", choices=list(SCENES), default="lammps",
+                   help="the run to time (default: the LAMMPS comparison scene; others write "
+                        "startup_<scene>.{json,md})")
     a = p.parse_args(argv)
+    global SETS
+    SETS = SCENES[a.scene]
+    stem = "startup" if a.scene == "lammps" else f"startup_{a.scene}"
     meta = machine()
     trees = {}
     for item in a.before:
@@ -206,8 +227,8 @@ def main(argv=None):
            "trees": {k: str(v) for k, v in trees.items()}, "results": res,
            "medians": {k: float(np.median(v["cli"])) for k, v in res.items()},
            "cpu_medians": {k: float(np.median(v["cli_cpu"])) for k, v in res.items()}}
-    write_json(out, "startup.json")
-    write_text(markdown(res, meta, load_end, a.repeats), "startup.md")
+    write_json(out, f"{stem}.json")
+    write_text(markdown(res, meta, load_end, a.repeats), f"{stem}.md")
     print(json.dumps({"wall": out["medians"], "cpu": out["cpu_medians"]}))
 
 
