@@ -180,7 +180,7 @@ def damping_for_restitution(e: float, law: str = "hertz", dashpot: str = "full",
                             dashpot_stiffness_mode: str = "tangent",
                             mass_ratio: float = 1.0) -> float:
     """Inverse of :func:`restitution`: the damping ratio β that gives restitution ``e``."""
-    from scipy.optimize import brentq
+    from bumpsim.ode import brentq
 
     if not (0.0 < e <= 1.0):
         raise ValueError(f"restitution = {e!r}: must lie in (0, 1]")

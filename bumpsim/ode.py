@@ -14,7 +14,8 @@ Differential Equations I*, §II.5 and §II.10 (the coefficients of their DOP853 
 them): 12 stages, a 5th- and a 3rd-order error estimate combined, safety 0.9, step factor within
 [0.2, 10], error exponent −1/8. An event ``g(y) = 0`` crossed inside an accepted step is located by
 re-taking the step from its start with a shorter step ``τ`` and solving ``g(y(τ)) = 0`` for ``τ``
-(Brent's method, to rounding): the state at the event is an 8th-order step itself, no dense output
+(Brent's method, to rounding: :func:`brentq`, scipy's C routine transcribed so that a process
+computing restitutions does not import ``scipy.optimize``, ~0.4 s): the state at the event is an 8th-order step itself, no dense output
 is needed.
 """
 from __future__ import annotations
@@ -145,6 +146,52 @@ def _initial_step(rhs, t0, y0, f0, rtol, atol, t_span):
     return min(100.0 * h0, h1, t_span)
 
 
+def brentq(f, xa: float, xb: float, xtol: float, rtol: float, maxiter: int = 100) -> float:
+    """A root of ``f`` in ``[xa, xb]`` (signs of ``f(xa)``, ``f(xb)`` differ) by Brent's method:
+    scipy's ``scipy/optimize/Zeros/brentq.c`` line for line (same operations in the same order,
+    hence the same bits as ``scipy.optimize.brentq(f, xa, xb, xtol, rtol)``: tested)."""
+    xpre, xcur = float(xa), float(xb)
+    xblk = fblk = spre = scur = 0.0
+    fpre, fcur = f(xpre), f(xcur)
+    if fpre == 0.0:
+        return xpre
+    if fcur == 0.0:
+        return xcur
+    if math.copysign(1.0, fpre) == math.copysign(1.0, fcur):
+        raise ValueError("brentq: f(a) and f(b) must have different signs")
+    for _ in range(maxiter):
+        if fpre != 0.0 and fcur != 0.0 and math.copysign(1.0, fpre) != math.copysign(1.0, fcur):
+            xblk, fblk = xpre, fpre
+            spre = scur = xcur - xpre
+        if abs(fblk) < abs(fcur):
+            xpre, xcur, xblk = xcur, xblk, xcur
+            fpre, fcur, fblk = fcur, fblk, fcur
+        delta = (xtol + rtol * abs(xcur)) / 2
+        sbis = (xblk - xcur) / 2
+        if fcur == 0.0 or abs(sbis) < delta:
+            return xcur
+        if abs(spre) > delta and abs(fcur) < abs(fpre):
+            if xpre == xblk:  # interpolate
+                stry = -fcur * (xcur - xpre) / (fcur - fpre)
+            else:  # extrapolate
+                dpre = (fpre - fcur) / (xpre - xcur)
+                dblk = (fblk - fcur) / (xblk - xcur)
+                stry = -fcur * (fblk * dblk - fpre * dpre) / (dblk * dpre * (fblk - fpre))
+            if 2 * abs(stry) < min(abs(spre), 3 * abs(sbis) - delta):  # good short step
+                spre, scur = scur, stry
+            else:  # bisect
+                spre = scur = sbis
+        else:  # bisect
+            spre = scur = sbis
+        xpre, fpre = xcur, fcur
+        if abs(scur) > delta:
+            xcur += scur
+        else:
+            xcur += delta if sbis > 0 else -delta
+        fcur = f(xcur)
+    raise RuntimeError(f"brentq: no convergence in {maxiter} iterations")
+
+
 def integrate_to_event(rhs, t0, y0, t_end, events, rtol, atol):
     """Integrate ``y' = rhs(t, y)`` from ``t0`` until the first of ``events`` fires or ``t_end``.
 
@@ -153,8 +200,6 @@ def integrate_to_event(rhs, t0, y0, t_end, events, rtol, atol):
     direction (−1: from positive to non-positive, +1: the reverse). Returns ``(index, t, y)`` of
     the earliest event, or ``(None, t_end, y(t_end))`` when none fired. Deterministic to the bit.
     """
-    from scipy.optimize import brentq
-
     t = float(t0)
     y = [float(v) for v in y0]
     f = rhs(t, y)

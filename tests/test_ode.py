@@ -7,7 +7,7 @@ import sys
 
 import pytest
 
-from bumpsim.ode import integrate_to_event
+from bumpsim.ode import brentq, integrate_to_event
 
 
 def harmonic(_t, y):
@@ -69,3 +69,38 @@ def test_restitution_bits_do_not_depend_on_the_blas_kernels():
         out[core] = subprocess.run([sys.executable, "-c", _BITS], env=env, check=True,
                                    capture_output=True, text=True).stdout
     assert out["Prescott"] and out["Prescott"] == out["Nehalem"]
+
+
+@pytest.mark.parametrize("f, a, b", [
+    (lambda x: x ** 3 - 2.0 * x - 5.0, 2.0, 3.0),
+    (lambda x: math.cos(x) - x, 0.0, 1.0),
+    (lambda x: math.exp(x) - 1e6, 0.0, 20.0),
+    (lambda x: (x - 0.3) ** 9, -1.0, 2.0),            # flat: many bisections
+    (lambda x: math.tanh(50.0 * (x - 0.123)), -3.0, 5.0),
+    (lambda x: x, -1.0, 0.0),                         # root at an end
+    (lambda x: 1.0 / (x - 0.5) if x != 0.5 else 0.0, 0.1, 0.7),  # a pole, not a root
+])
+@pytest.mark.parametrize("xtol, rtol", [(2e-12, 8.9e-16), (1e-6, 1e-10), (1e-15, 8.9e-16)])
+def test_brentq_is_scipys_to_the_bit(f, a, b, xtol, rtol):
+    from scipy.optimize import brentq as scipy_brentq
+
+    try:
+        want = scipy_brentq(f, a, b, xtol=xtol, rtol=rtol)
+    except RuntimeError:  # scipy's 100 iterations not enough (the flat ninth power): ours too
+        with pytest.raises(RuntimeError, match="no convergence"):
+            brentq(f, a, b, xtol, rtol)
+        return
+    assert brentq(f, a, b, xtol, rtol).hex() == float(want).hex()
+
+
+def test_brentq_rejects_a_bracket_without_sign_change():
+    with pytest.raises(ValueError, match="different signs"):
+        brentq(lambda x: x * x + 1.0, -1.0, 1.0, 1e-12, 1e-12)
+
+
+def test_restitution_does_not_import_scipy():
+    code = ("import sys, bumpsim.contact as c; c.restitution(0.3, 'hertz', 'no_tension'); "
+            "print(sorted(m for m in sys.modules if m.startswith('scipy')))")
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True,
+                         text=True).stdout.strip()
+    assert out == "[]"
