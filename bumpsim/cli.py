@@ -522,7 +522,26 @@ def _dispatch(args) -> int:
         return EXIT_BAD_INPUT
 
 
+def _format_warning(message, category, filename, lineno, line=None) -> str:
+    """bumpsim's own warnings (:class:`bumpsim.errors.TimeStepWarning`) as one line
+    ``bumpsim: warning: …`` on stderr; any other warning as Python formats it."""
+    from .errors import TimeStepWarning
+
+    if issubclass(category, TimeStepWarning):
+        return f"bumpsim: warning: {message}\n"
+    return _PYTHON_FORMATWARNING(message, category, filename, lineno, line)
+
+
+_PYTHON_FORMATWARNING = None
+
+
 def main(argv=None) -> int:
+    import warnings
+
+    global _PYTHON_FORMATWARNING
+    if warnings.formatwarning is not _format_warning:
+        _PYTHON_FORMATWARNING = warnings.formatwarning
+        warnings.formatwarning = _format_warning
     parser = build_parser()
     return _dispatch(parser.parse_args(argv))
 

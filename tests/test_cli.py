@@ -75,6 +75,23 @@ def test_console_script_and_help():
     assert r.returncode == 0 and "run" in r.stdout
 
 
+def test_time_step_above_stable_limit_warns_on_stderr(tmp_path):
+    """An explicit solver.dt far above the stable limit does not resolve a single contact (here
+    the body passes over all 200 discs in 40 steps, status off_substrate): the run is written,
+    but stderr says why its numbers mean nothing, in one line naming the key and value."""
+    out = tmp_path / "r.nc"
+    r = subprocess.run([sys.executable, "-m", "bumpsim.cli", "run", "-q", "-o", str(out),
+                        "--set", "solver.dt=1"], capture_output=True, text=True)
+    assert r.returncode == 0 and out.exists()
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert lines[0].startswith("bumpsim: warning: solver.dt = 1 exceeds the estimated stable")
+    assert "stable limit" in open_result(out).attrs["notes"]
+    ok = subprocess.run([sys.executable, "-m", "bumpsim.cli", "run", "-q", "-o", str(out),
+                         "--set", "solver.dt=1e-5"], capture_output=True, text=True)
+    assert ok.returncode == 0 and ok.stderr == ""
+
+
 def test_interrupted_write_leaves_no_file(tmp_path, monkeypatch):
     from bumpsim import result
 

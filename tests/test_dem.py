@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import bumpsim
+from bumpsim.errors import TimeStepWarning
 from bumpsim.surfaces import uniform_collision_angle
 from conftest import assert_no_nan
 
@@ -113,7 +114,8 @@ def test_result_independent_of_substrate_length():
 
 def test_too_large_time_step_is_reported_not_nan():
     scene = bumpsim.load_scene({"solver": {"dt": 2e-3}})
-    ds = bumpsim.run(scene)
+    with pytest.warns(TimeStepWarning, match=r"solver.dt = 0.002 exceeds the estimated stable"):
+        ds = bumpsim.run(scene)
     assert "exceeds the estimated stable limit" in ds.attrs["notes"]
     assert ds.attrs["status"] == "unstable"
     assert "stable limit" in ds.attrs["status_reason"]

@@ -10,12 +10,13 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 
 import numpy as np
 
 from ..contact import (DASHPOT_CODES, LAW_CODES, STIFFNESS_CODES, hertz_coefficient,
                        shear_coefficient, shear_ratio)
-from ..errors import SceneError
+from ..errors import SceneError, TimeStepWarning
 from ..trajectory import (DEM_COLLISION_FIELDS, IMPACT_FIELDS, REST, SAMPLE_FIELDS,
                           STATUS_NAMES, TRAPPED, UNSTABLE, Trajectory)
 from . import kernels, setup
@@ -59,6 +60,8 @@ def _trajectory(scene, out, wall, dt, dt_stable, max_impacts, extra=None) -> Tra
     note = setup.time_step_note(scene)
     if note:
         attrs["notes"] = "; ".join([*scene.notes, note])
+        warnings.warn(f"{note}: the result is not a resolved DEM solution (lower solver.dt, "
+                      "or use solver.dt: auto)", TimeStepWarning, stacklevel=3)
 
     def columns(buf, n, names):
         # the first n rows of a kernel's (rows, fields) buffer as one contiguous array per

@@ -11,11 +11,13 @@ same :data:`CASES` and writes the expected/observed table of docs/performance.md
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 
 import bumpsim
+from bumpsim.errors import TimeStepWarning
 from bumpsim.solvers import setup
 from bumpsim.solvers.common import ENERGY_GROWTH_TOL
 from bumpsim.solvers.driver import simulate_disc
@@ -206,10 +208,16 @@ CASES = [
     "case", [pytest.param(c, id=c["id"], marks=[pytest.mark.slow] if c.get("slow") else [])
              for c in CASES])
 def test_stress_case(case):
-    status, ds, scene = run_case(case)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        status, ds, scene = run_case(case)
     assert status in case["expect"], (status, None if ds is None else ds.attrs)
     if ds is None:
         return
+    # an explicit solver.dt above the stable limit warns (TimeStepWarning), any other does not
+    dt = case["scene"].get("solver", {}).get("dt", "auto")
+    above = dt != "auto" and dt > setup.stable_time_step(scene)
+    assert any(issubclass(w.category, TimeStepWarning) for w in caught) == above
     check_sane(ds, scene)
     if "check" in case:
         case["check"](ds, scene)
