@@ -339,6 +339,21 @@ def load_scene(source=None, overrides=(), base_dir: str | Path | None = None) ->
     return _load(config, base_dir)
 
 
+def check_overrides(overrides, source=None) -> None:
+    """Check scene overrides (as :func:`load_scene` takes them) against the scene schema — key
+    names, types, ranges, finite values — without building the scene (no surface, no start
+    disc: ~1 ms). The workflow calls it for the config's ``scene:`` sections when it is parsed,
+    so a typo fails before the first job instead of in every job's log. Raises
+    :class:`SceneError` naming the key and the value; the checks that need the built scene
+    (e.g. a start disc beyond the surface) are left to :func:`load_scene`."""
+    config, _ = _read_source(source, None)
+    for item in overrides:
+        key, value = parse_override(item) if isinstance(item, str) else item
+        set_key(config, key, value)
+    _validate(config)
+    _check_finite(config)
+
+
 def _read_source(source, base_dir) -> tuple[dict, Path | None]:
     """The scene's mapping as given (a copy; no defaults yet) and the folder relative
     ``surface.file`` paths refer to."""

@@ -320,3 +320,18 @@ def test_fast_validator_rejects_what_jsonschema_rejects(cfg):
         pass
     with pytest.raises(SceneError):
         load_scene(cfg)
+
+
+def test_check_overrides_checks_schema_without_building():
+    """check_overrides (the workflow's parse-time check) names bad keys and values like
+    load_scene, but leaves what needs the built scene to load_scene."""
+    from bumpsim.scene import check_overrides
+
+    check_overrides([("contact.damping", 0.7), "solver.dt_safety=0.005"])
+    with pytest.raises(SceneError, match=r"unknown key contact.dampin"):
+        check_overrides([("contact.dampin", 0.5)])
+    with pytest.raises(SceneError, match=r"contact.damping = nan: must be a finite"):
+        check_overrides([("contact.damping", float("nan"))])
+    check_overrides([("start.disc", 500)])      # beyond the 200 discs: only the build knows
+    with pytest.raises(SceneError, match=r"start.disc = 500"):
+        load_scene(None, [("start.disc", 500)])

@@ -49,6 +49,32 @@ def test_unknown_config_key_rejected(tmp_path):
     assert "samplez" in r.stdout + r.stderr
 
 
+@pytest.mark.parametrize("text, message", [
+    ("scene: {contact.dampin: 0.5}\n", "config scene: unknown key contact.dampin"),
+    ("mixed: {scene: {contact.damping: 1.5}}\n", "config mixed.scene: contact.damping = 1.5"),
+    # an incline part's scene is checked merged with incline.scene, as its jobs merge them
+    ("incline: {trapping: {scene: {solver.dt_safety: -1}}}\n",
+     "config incline.trapping.scene: solver.dt_safety = -1: must be > 0"),
+])
+def test_bad_scene_override_in_config_stops_before_any_job(tmp_path, text, message):
+    """A scene key or value the jobs would refuse stops the parse (no job runs, nothing is
+    written), naming the config section, the key and the value."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text)
+    r = snakemake("-j1", "--configfile", bad, "--directory", tmp_path)
+    assert r.returncode != 0
+    assert message in r.stdout + r.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_scene_sections_checked_merged(tmp_path):
+    """A valid override in an experiment's scene passes the parse-time check (dry run)."""
+    ok = tmp_path / "ok.yaml"
+    ok.write_text("scene: {contact.damping: 0.7}\nmixed: {scene: {solver.dt_safety: 0.005}}\n")
+    r = snakemake("-n", "--configfile", ok, "--directory", tmp_path)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
 # ------------------------------------------------------------------- CI config end to end
 @pytest.fixture(scope="module")
 def ci_run(tmp_path_factory):

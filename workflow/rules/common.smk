@@ -16,6 +16,31 @@ from snakemake.utils import Paramspace, validate
 
 validate(config, "../schemas/config.schema.yaml")
 
+
+def _check_scene_sections(node: dict, where: str = "", inherited: dict | None = None) -> None:
+    """Every `scene:` section of the config (the global one, each experiment's, the incline
+    parts'), merged as the jobs merge them, checked against bumpsim's scene schema (key names,
+    types, ranges: `bumpsim.scene.check_overrides`, ~1 ms each) while the workflow is parsed: a
+    typo stops snakemake before the first job, with the section, key and value named, instead
+    of failing every job with it in its log. Skipped when snakemake's Python has no bumpsim
+    (jobs in a conda env): the jobs then report it."""
+    if find_spec("bumpsim") is None:
+        return
+    from bumpsim.scene import SceneError, check_overrides
+
+    scene = {**(inherited or {}), **(node.get("scene") or {})}
+    if isinstance(node.get("scene"), dict) and node["scene"]:
+        try:
+            check_overrides(scene.items())
+        except SceneError as exc:
+            raise ValueError(f"config {where}scene: {exc}") from None
+    for key, value in node.items():
+        if isinstance(value, dict) and key != "scene":
+            _check_scene_sections(value, f"{where}{key}.", scene)
+
+
+_check_scene_sections(config)
+
 RES = "results"
 LOG = f"{RES}/logs"
 BENCH = f"{RES}/benchmarks"
