@@ -11,6 +11,7 @@ import copy
 import functools
 import math
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -319,37 +320,30 @@ def _check_finite(config: dict, prefix: str = "") -> None:
 
 
 def load_scene(source=None, overrides=(), base_dir: str | Path | None = None) -> Scene:
-    """Build a validated :class:`Scene`.
+    """Build a validated :class:`Scene` from ``source`` (a YAML scene file, a dict, or None: the
+    default scene) and ``overrides`` applied in order after it (``"key.sub=value"`` strings or
+    ``(key, value)`` pairs, or a mapping ``{"key.sub": value}``: ``--set``); ``base_dir`` is the
+    folder relative ``surface.file`` paths refer to (default: the scene file's). Raises
+    :class:`SceneError` naming the key, the offending value and what is allowed."""
+    return _load(*_with_overrides(source, overrides, base_dir))
 
-    Parameters
-    ----------
-    source : path to a YAML scene file, a dict, or None (the default scene).
-    overrides : iterable of ``"key.sub=value"`` strings or ``(key, value)`` pairs, applied after
-        the file (``--set`` on the command line).
-    base_dir : folder that relative ``surface.file`` paths refer to (default: the scene file's).
 
-    Raises
-    ------
-    SceneError naming the key, the offending value and what is allowed.
-    """
+def _with_overrides(source, overrides, base_dir) -> tuple[dict, Path | None]:
+    """:func:`_read_source` with the overrides (as :func:`load_scene` takes them) set."""
     config, base_dir = _read_source(source, base_dir)
+    if isinstance(overrides, (str, Mapping)):
+        overrides = [overrides] if isinstance(overrides, str) else overrides.items()
     for item in overrides:
         key, value = parse_override(item) if isinstance(item, str) else item
         set_key(config, key, value)
-    return _load(config, base_dir)
+    return config, base_dir
 
 
 def check_overrides(overrides, source=None) -> None:
-    """Check scene overrides (as :func:`load_scene` takes them) against the scene schema — key
-    names, types, ranges, finite values — without building the scene (no surface, no start
-    disc: ~1 ms). The workflow calls it for the config's ``scene:`` sections when it is parsed,
-    so a typo fails before the first job instead of in every job's log. Raises
-    :class:`SceneError` naming the key and the value; the checks that need the built scene
-    (e.g. a start disc beyond the surface) are left to :func:`load_scene`."""
-    config, _ = _read_source(source, None)
-    for item in overrides:
-        key, value = parse_override(item) if isinstance(item, str) else item
-        set_key(config, key, value)
+    """:func:`load_scene`'s schema checks (key names, types, ranges, finite values) without
+    building the scene (~1 ms): the workflow's parse-time check of its ``scene:`` sections.
+    What needs the built scene (e.g. a start disc beyond the row) is left to the build."""
+    config, _ = _with_overrides(source, overrides, None)
     _validate(config)
     _check_finite(config)
 
@@ -375,6 +369,9 @@ def _read_source(source, base_dir) -> tuple[dict, Path | None]:
             base_dir = path.parent
     if not isinstance(config, dict):
         raise SceneError(f"a scene must be a mapping of sections, got {type(config).__name__}")
+    if dotted := [k for k in config if isinstance(k, str) and "." in k]:
+        raise SceneError(f"scene key {dotted[0]!r}: a scene nests its sections; dotted keys "
+                         "are overrides (load_scene(source, {key: value}), --set key=value)")
     return config, Path(base_dir) if base_dir is not None else None
 
 

@@ -335,3 +335,20 @@ def test_check_overrides_checks_schema_without_building():
     check_overrides([("start.disc", 500)])      # beyond the 200 discs: only the build knows
     with pytest.raises(SceneError, match=r"start.disc = 500"):
         load_scene(None, [("start.disc", 500)])
+
+
+def test_overrides_as_mapping_or_one_string_equal_pairs():
+    """load_scene takes overrides as pairs, "key=value" strings, a {dotted key: value} mapping
+    or a single string: the same scene."""
+    pairs = load_scene(None, [("contact.damping", 0.9), ("start.vx", 0.3)])
+    for form in ({"contact.damping": 0.9, "start.vx": 0.3},
+                 ["contact.damping=0.9", "start.vx=0.3"]):
+        assert load_scene(None, form).to_yaml() == pairs.to_yaml()
+    assert (load_scene(None, "contact.damping=0.9").to_yaml()
+            == load_scene(None, [("contact.damping", 0.9)]).to_yaml())
+
+
+def test_dotted_key_in_scene_mapping_explained():
+    with pytest.raises(SceneError, match=r"scene key 'contact.damping': a scene nests its "
+                                         r"sections; dotted keys are overrides"):
+        load_scene({"contact.damping": 0.5})
