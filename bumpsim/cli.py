@@ -145,12 +145,7 @@ def _load_results(files) -> dict:
     datasets = {}
     for name in files:
         f = Path(name)
-        if not f.is_file():
-            raise ValueError(f"{f}: no such file")
-        try:
-            ds = open_shared(f)   # a gather job's figures read the same files
-        except Exception as exc:  # netCDF4/xarray raise OSError, ValueError, ...
-            raise ValueError(f"{f}: not a NetCDF file ({type(exc).__name__})") from None
+        ds = open_shared(f)   # a gather job's figures read the same files
         check_result(str(f), ds)
         key, i = f.stem, 2
         while key in datasets:
@@ -247,6 +242,8 @@ def _cmd_figure(args) -> int:
 
 
 def _cmd_compare(args) -> int:
+    import os
+
     from .experiments import compare, write_comparison
 
     inputs = {}
@@ -254,6 +251,8 @@ def _cmd_compare(args) -> int:
         if "=" not in item:
             raise ValueError(f"--input {item!r}: expected NAME=PATH")
         name, path = item.split("=", 1)
+        if not os.path.isfile(path):    # a row is "not run" when its input is not given
+            raise ValueError(f"--input {item}: no such file")
         inputs[name] = path
     rows = compare(inputs)
     write_comparison(rows, args.output, args.csv, sources=inputs)

@@ -443,14 +443,20 @@ def open_result(path) -> xr.Dataset:
     attributes, ``coordinates`` encoding; ``tests/test_result.py``), ~25 % less CPU (no lazy
     array wrappers, file manager, locks or CF coder pipeline). A file with an encoding this
     does not decode (packed data, a non-NaN ``_FillValue``, char arrays, enums, groups) is
-    read through xarray."""
+    read through xarray. A missing or non-NetCDF file raises a ValueError naming it."""
     import xarray as xr
 
-    ds = _read_dataset(path)
-    if ds is not None:
-        return ds
-    with xr.open_dataset(path, engine="netcdf4", decode_times=False) as ds:
-        return ds.load()
+    if not Path(path).is_file():
+        raise ValueError(f"{path}: no such file")
+    try:
+        ds = _read_dataset(path)
+        if ds is not None:
+            return ds
+        with xr.open_dataset(path, engine="netcdf4", decode_times=False) as ds:
+            return ds.load()
+    except OSError as exc:           # netCDF4: not NetCDF/HDF5, truncated, unreadable
+        raise ValueError(f"{path}: not a NetCDF file bumpsim can read "
+                         f"({exc.strerror or exc})") from None
 
 
 #: variable attributes that make xarray's CF decoding do more than what :func:`_read_dataset`
@@ -525,6 +531,8 @@ def open_shared(path) -> xr.Dataset:
     gather job's summaries, figures, tables and recordings) read the same run files, ~40 ms
     each. The Dataset is cached by path, modification time and size (a rewritten file is read
     again) and shared: callers must not modify it (``ds.copy()`` first)."""
+    if not Path(path).is_file():
+        return open_result(path)        # the ValueError naming the missing file
     st = Path(path).stat()
     key = (str(Path(path).resolve()), st.st_mtime_ns, st.st_size)
     if key not in _SHARED:

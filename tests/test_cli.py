@@ -160,6 +160,35 @@ def test_record_cases(tmp_path, capsys):
     assert "no such file" in capsys.readouterr().err and not (tmp_path / "s").exists()
 
 
+@pytest.mark.parametrize("command", [["summarize", "{f}", "-o", "{out}"],
+                                     ["figure", "validation", "{f}", "-o", "{out}"],
+                                     ["compare", "--input", "validation={f}", "-o", "{out}",
+                                      "--csv", "{out}.csv"]])
+@pytest.mark.parametrize("content", ["missing", "not netcdf\n", ""])
+def test_unreadable_input_is_one_error_line_no_output(tmp_path, capsys, command, content):
+    """A missing, non-NetCDF or empty input file: exit 2, one `bumpsim: error:` line naming the
+    file, no output written (was a netCDF4 traceback, exit 1, for summarize and figure)."""
+    f = tmp_path / "in.nc"
+    if content != "missing":
+        f.write_text(content)
+    out = tmp_path / "out.any"
+    argv = [a.format(f=f, out=out) for a in command]
+    assert main(argv) == 2
+    errors = [ln for ln in capsys.readouterr().err.splitlines()       # (and tqdm's bar)
+              if not ln.startswith("summarize:")]
+    assert len(errors) == 1 and errors[0].startswith("bumpsim: error: ") and str(f) in errors[0]
+    assert not out.exists()
+
+
+def test_compare_unknown_input_name(tmp_path, capsys):
+    a = tmp_path / "a.nc"
+    assert main(["run", "-q", "-o", str(a), "--set", "solver.t_max=0.3"]) == 0
+    out = tmp_path / "t.md"
+    assert main(["compare", "--input", f"validaton={a}", "-o", str(out),
+                 "--csv", str(tmp_path / "t.csv")]) == 2
+    assert "unknown input 'validaton'" in capsys.readouterr().err and not out.exists()
+
+
 def test_chain_runs_commands_in_one_process(tmp_path, capsys):
     """`bumpsim chain A :: B`: both commands, in order, with the result of running them apart;
     a bad command line anywhere stops the chain before the first command writes anything."""

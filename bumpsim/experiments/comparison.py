@@ -80,16 +80,22 @@ def _sawtooth_teeth(ds: xr.Dataset) -> int:
     return int(len(peaks))
 
 
+#: the inputs :func:`compare` reads (the workflow's experiment names)
+INPUTS = ("validation", "damping", "energy_loss", "energy_budget", "gap_sweep", "mixed",
+          "conventions", "clumps", "incline", "friction")
+
+
 def compare(inputs: dict) -> list[Check]:
     """The paper-vs-ours table of SPEC §6 from the workflow's outputs.
 
-    ``inputs``: name -> path, names ``validation``, ``damping``, ``energy_budget`` (a run file),
-    ``energy_loss``, ``gap_sweep``, ``mixed``, ``conventions``, ``clumps``, ``incline``
-    (summaries). A missing input gives
-    rows marked "not run". Every value is computed from the results.
+    ``inputs``: name -> path, names :data:`INPUTS` (``energy_budget`` a run file, the others
+    summaries); another name is a ValueError. A missing input gives rows marked "not run".
+    Every value is computed from the results.
     """
     from ..result import open_result, open_shared
 
+    if unknown := sorted(set(inputs) - set(INPUTS)):
+        raise ValueError(f"compare: unknown input {unknown[0]!r} (known: {', '.join(INPUTS)})")
     get = {k: open_result(v) for k, v in inputs.items() if v and Path(v).exists()}
     rows: list[Check] = []
 
