@@ -116,28 +116,46 @@ def profile_pieces(base_x: np.ndarray, base_r: np.ndarray) -> list[tuple[int, fl
     the highest disc at x is given by the upper envelope of these lines (a 1-D power diagram),
     found in O(N) since the slopes ``2 x_j`` are sorted.
     """
-    hull: list[int] = []
-
     # Python floats: the same IEEE double arithmetic as numpy scalars (bitwise the same
     # pieces), ~5x faster in this loop
     xs = np.asarray(base_x, dtype=np.float64).tolist()
     rs = np.asarray(base_r, dtype=np.float64).tolist()
 
-    def cross(a, b):  # x where line a meets line b (x_b > x_a), in a cancellation-free form
-        return 0.5 * (xs[a] + xs[b]) + 0.5 * (rs[a] - rs[b]) * (rs[a] + rs[b]) / (xs[b] - xs[a])
-
+    # x where line a meets line b (x_b > x_a), in a cancellation-free form:
+    #   0.5 * (xs[a] + xs[b]) + 0.5 * (rs[a] - rs[b]) * (rs[a] + rs[b]) / (xs[b] - xs[a])
+    # inlined below (the same operations in the same order, so the same bits); ``cut[k]`` is
+    # the crossing of ``hull[k - 1]`` and ``hull[k]``, computed when ``hull[k]`` was pushed
+    # (hull[k - 1] stays below it while it is on the hull), so each crossing is computed once
+    hull: list[int] = []
+    cut: list[float] = []
     for j in range(len(xs)):
-        while len(hull) >= 2 and cross(hull[-2], j) <= cross(hull[-2], hull[-1]):
-            hull.pop()
+        xj, rj = xs[j], rs[j]
+        while len(hull) >= 2:
+            a = hull[-2]
+            xa, ra = xs[a], rs[a]
+            c = 0.5 * (xa + xj) + 0.5 * (ra - rj) * (ra + rj) / (xj - xa)
+            if c <= cut[-1]:
+                hull.pop()
+                cut.pop()
+            else:
+                break
+        if hull:
+            a = hull[-1]
+            xa, ra = xs[a], rs[a]
+            cut.append(0.5 * (xa + xj) + 0.5 * (ra - rj) * (ra + rj) / (xj - xa))
+        else:
+            cut.append(-math.inf)
         hull.append(j)
     pieces = []
+    last = len(hull) - 1
     for k, j in enumerate(hull):
-        a = -np.inf if k == 0 else cross(hull[k - 1], j)
-        b = np.inf if k == len(hull) - 1 else cross(j, hull[k + 1])
-        a = max(a, xs[j] - rs[j])
-        b = min(b, xs[j] + rs[j])
+        a = -math.inf if k == 0 else cut[k]
+        b = math.inf if k == last else cut[k + 1]
+        lo, hi = xs[j] - rs[j], xs[j] + rs[j]
+        a = lo if lo > a else a          # max(a, lo), min(b, hi) as Python's max/min pick
+        b = hi if hi < b else b
         if b > a:
-            pieces.append((j, float(a), float(b)))
+            pieces.append((j, a, b))
     return pieces
 
 
@@ -155,8 +173,13 @@ def statistics(base_x: np.ndarray, base_r: np.ndarray) -> tuple[float, float]:
     rs = np.asarray(base_r, dtype=np.float64).tolist()
     s1 = 0.0
     s2 = 0.0
+    sqrt, asin = math.sqrt, math.asin
+    # max(p, q) and min(p, q) of two floats written out as the builtins decide them
+    # (``q if q > p else p``, ``q if q < p else p``: the same value for every input, NaN and
+    # signed zeros included), ~3x cheaper in this loop over every piece of the row
     for j, a, b in profile_pieces(base_x, base_r):
-        a, b = max(a, lo), min(b, hi)
+        a = lo if lo > a else a
+        b = hi if hi < b else b
         if b <= a:
             continue
         r = rs[j]
@@ -166,11 +189,20 @@ def statistics(base_x: np.ndarray, base_r: np.ndarray) -> tuple[float, float]:
         ua = -r if ua < -r * (1 - 1e-9) else ua
         ub = r if ub > r * (1 - 1e-9) else ub
 
-        def f1(u):  # ∫ √(r² − u²) du
-            w = math.sqrt(max(r * r - u * u, 0.0))
-            return 0.5 * (u * w + r * r * math.asin(max(-1.0, min(1.0, u / r))))
-
-        s1 += f1(ub) - f1(ua)
+        # f1(u) = ∫ √(r² − u²) du = ½ (u √(r² − u²) + r² asin(u/r)), at ub and ua:
+        # 0.5 * (u * sqrt(max(r*r - u*u, 0.0)) + r*r * asin(max(-1.0, min(1.0, u / r))))
+        rr = r * r
+        q = rr - ub * ub
+        w = sqrt(0.0 if 0.0 > q else q)
+        q = ub / r
+        q = q if q < 1.0 else 1.0
+        f_b = 0.5 * (ub * w + rr * asin(q if q > -1.0 else -1.0))
+        q = rr - ua * ua
+        w = sqrt(0.0 if 0.0 > q else q)
+        q = ua / r
+        q = q if q < 1.0 else 1.0
+        f_a = 0.5 * (ua * w + rr * asin(q if q > -1.0 else -1.0))
+        s1 += f_b - f_a
         s2 += r * r * (ub - ua) - (ub ** 3 - ua ** 3) / 3.0
     length = hi - lo
     mean = s1 / length
@@ -196,12 +228,14 @@ def tops_on_envelope(base_x: np.ndarray, base_r: np.ndarray, body_radius: float)
     span = 2.0 * reach.max()
     lo = np.searchsorted(base_x, base_x - span, side="left")
     hi = np.searchsorted(base_x, base_x + span, side="right")
-    for k in range(int((hi - lo).max(initial=0))):
-        j = lo + k
-        ok = (j < hi) & (j != np.arange(n))
-        jj = np.minimum(j, n - 1)
-        covered = ok & ((base_x - base_x[jj]) ** 2 + reach ** 2 < reach[jj] ** 2 * (1 - 1e-14))
-        on &= ~covered
+    # all neighbours k at once, as a (disc, k) array: elementwise the operations of a loop
+    # over k (the same booleans), ~3x cheaper than one numpy pass per k on a mixed row
+    j = lo[:, None] + np.arange(int((hi - lo).max(initial=0)))[None, :]
+    ok = (j < hi[:, None]) & (j != np.arange(n)[:, None])
+    jj = np.minimum(j, n - 1)
+    covered = ok & ((base_x[:, None] - base_x[jj]) ** 2 + (reach ** 2)[:, None]
+                    < reach[jj] ** 2 * (1 - 1e-14))
+    on &= ~covered.any(axis=1)
     return on
 
 
@@ -213,13 +247,21 @@ def centroid_arcs(base_x: np.ndarray, base_r: np.ndarray, body_radius: float
     (``b`` of one = ``a`` of the next), possibly formed by non-adjacent discs; a disc wholly
     below its neighbours' envelope has no arc. Where consecutive arcs do not meet, the circles
     leave a hole the body would fall through."""
+    return list(_centroid_arcs(base_x, base_r, body_radius))
+
+
+@_by_row
+def _centroid_arcs(base_x: np.ndarray, base_r: np.ndarray, body_radius: float):
+    """:func:`centroid_arcs` as a tuple, remembered per row: a run needs the arcs of its row
+    twice (:func:`uncovered_span` when the scene is made, ``CentroidProfile`` for the guard
+    floor of ``solver.end: trapped``), and every mixed run has a row of its own."""
     lo, hi = float(base_x[0]), float(base_x[-1])
     arcs = []
     for j, a, b in profile_pieces(base_x, body_radius + np.asarray(base_r, dtype=np.float64)):
         a, b = max(a, lo), min(b, hi)
         if b > a or len(base_x) == 1:
             arcs.append((j, a, b))
-    return arcs
+    return tuple(arcs)
 
 
 @_by_row

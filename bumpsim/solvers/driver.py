@@ -45,7 +45,8 @@ def _start_state(scene, x0, y0, vx0, vy0) -> tuple[float, float, float, float]:
 
 def _start_interval(base_x, x0) -> int:
     """0-based i with ``x_i <= x0 < x_{i+1}`` (clipped to the row)."""
-    return int(np.clip(np.searchsorted(base_x, x0, side="right") - 1, 0, len(base_x) - 1))
+    # min/max of Python ints: np.clip of the same integers (~5 us a call less)
+    return min(max(int(np.searchsorted(base_x, x0, side="right")) - 1, 0), len(base_x) - 1)
 
 
 def _trajectory(scene, out, wall, dt, dt_stable, max_impacts, extra=None) -> Trajectory:
@@ -194,8 +195,7 @@ def _end_trapped(scene, a, dt, x0, y0, vx0, vy0) -> Trajectory:
         e_0 = float(samples[0, 7] + samples[0, 8])
         e_bound = e_0 + float(growth_limit(e_0, scene.body_mass * scene.gravity, y0,
                                            a["y_floor"])) - e_beta
-        i = int(np.clip(np.searchsorted(scene.base_x, x, side="right") - 1, 0,
-                        len(scene.base_x) - 1))
+        i = _start_interval(scene.base_x, x)
         # a disc of this trough not touched yet that the body can still reach would be a
         # primary collision after t_trapped: wait (integrate again) until it is out of reach
         touched = start_touched | set((colls[:n_c, 2].astype(np.int64) - 1).tolist())
@@ -217,7 +217,7 @@ def _end_trapped(scene, a, dt, x0, y0, vx0, vy0) -> Trajectory:
         e_m = e_k + e_s + u
         # the equilibrium replaces the last sample: no motion, the springs carry the weight
         w_y = scene.body_mass * scene.gravity
-        samples = samples.copy()
+        # (in place: the buffer is this kernel call's own, and the Trajectory copies it)
         samples[n_s - 1] = (t, mx, my, 0.0, 0.0, 0.0, 0.0, 0.0, es_eq, v_eq - es_eq,
                             e_beta + (e_m - v_eq), 0.0, w_y)
         out = (samples, n_s, colls, n_c, impacts, n_i, REST, steps)

@@ -154,7 +154,13 @@ def _np_sum(values: list) -> float:
     over numpy's pairwise sum: sequential below 8 terms, 8 partial sums up to 128, halves
     above), bitwise (tests/test_trapped.py against np.sum); ~20x cheaper than ``np.sum`` on the
     few contacts of :class:`Potential`."""
-    return 0.0 + _pairwise(values, 0, len(values))
+    n = len(values)
+    if n < 8:            # _pairwise's first branch, without the call (a few contacts)
+        r = 0.0
+        for v in values:
+            r += v
+        return 0.0 + r
+    return 0.0 + _pairwise(values, 0, n)
 
 
 def _pairwise(a, lo, n):
@@ -208,15 +214,35 @@ class Potential:
 
     def energy(self, x, y):
         """``(V, E_s)`` (J)."""
+        # the terms of _contacts' discs in one pass (the same values in the same order)
+        yy = y * y
+        sqrt = math.sqrt
+        terms = []
         if self.law == LAW_HERTZ:
-            es = _np_sum([0.4 * k * dl * dl * math.sqrt(dl) for _, _, dl, k in
-                          self._contacts(x, y)])
+            for cx, r, k in self._discs:
+                dx = x - cx
+                d = sqrt(dx * dx + yy)
+                if d < r:
+                    dl = r - d
+                    terms.append(0.4 * k * dl * dl * sqrt(dl))
         else:
-            es = _np_sum([0.5 * k * dl * dl for _, _, dl, k in self._contacts(x, y)])
+            for cx, r, k in self._discs:
+                dx = x - cx
+                d = sqrt(dx * dx + yy)
+                if d < r:
+                    dl = r - d
+                    terms.append(0.5 * k * dl * dl)
+        es = _np_sum(terms)
         return self.w * (y - self.y0) + es, es
 
     def gradient_hessian(self, x, y):
         """``∇V = (0, w) − Σ F_j n_j`` and ``H = Σ F'_j n nᵀ − F_j/d_j (I − n nᵀ)``."""
+        g0, g1, hxx, hxy, hyy, n = self._gradient_hessian(x, y)
+        return np.array([g0, g1]), np.array([[hxx, hxy], [hxy, hyy]]), n
+
+    def _gradient_hessian(self, x, y):
+        """:meth:`gradient_hessian` as Python floats ``(g_x, g_y, H_xx, H_xy, H_yy, n)`` (the
+        arrays' elements: the same values)."""
         hertz = self.law == LAW_HERTZ
         gx, gy, hxx, hxy, hyy = [], [], [], [], []
         for dx, d, dl, k in self._contacts(x, y):
@@ -232,9 +258,8 @@ class Potential:
             hxx.append(fp * nx * nx - t * (1.0 - nx * nx))
             hxy.append((fp + t) * nx * ny)
             hyy.append(fp * ny * ny - t * (1.0 - ny * ny))
-        g = np.array([-_np_sum(gx), self.w - _np_sum(gy)])
-        sxy = _np_sum(hxy)
-        return g, np.array([[_np_sum(hxx), sxy], [sxy, _np_sum(hyy)]]), len(gx)
+        return (-_np_sum(gx), self.w - _np_sum(gy), _np_sum(hxx), _np_sum(hxy),
+                _np_sum(hyy), len(gx))
 
 
 def minimize(pot: Potential, x, y, max_iter=200, x_range=(-math.inf, math.inf)):
@@ -242,15 +267,21 @@ def minimize(pot: Potential, x, y, max_iter=200, x_range=(-math.inf, math.inf)):
     definite (full steps once below 1e-9 m), Newton on the eigenvalues' moduli otherwise, with a
     backtracking line search on ``V``; ends when a Newton step is below 1e-13 m or no descent
     is found; then plain Newton steps to a step below 1e-13 m. Stops where ``x`` leaves
-    ``x_range``. Returns ``(x, y, V, E_s, converged to a strict local minimum, iterations)``."""
+    ``x_range``. Returns ``(x, y, V, E_s, converged to a strict local minimum, iterations)``.
+
+    The gradient and Hessian as Python floats (:meth:`Potential._gradient_hessian`), arrays
+    only for the eigen-decomposition: the same operations on the same values as on the
+    elements of :meth:`Potential.gradient_hessian`'s arrays (a float64 array element and a
+    Python float are the same IEEE double), so the same bits (tests/test_batchpy.py)."""
     v, _ = pot.energy(x, y)
     scale = pot.w
+    gh = pot._gradient_hessian
     for it in range(max_iter):
-        g, h, _ = pot.gradient_hessian(x, y)
-        det = h[0, 0] * h[1, 1] - h[0, 1] * h[1, 0]
-        if h[0, 0] > 0 and det > 0:
-            s0 = -(h[1, 1] * g[0] - h[0, 1] * g[1]) / det
-            s1 = -(h[0, 0] * g[1] - h[1, 0] * g[0]) / det
+        g0, g1, h00, h01, h11, _ = gh(x, y)
+        det = h00 * h11 - h01 * h01
+        if h00 > 0 and det > 0:
+            s0 = -(h11 * g0 - h01 * g1) / det
+            s1 = -(h00 * g1 - h01 * g0) / det
             n = math.hypot(s0, s1)
             if n < 1e-9:
                 # quadratic convergence, below what V's round-off (~1e-14 J) can confirm by a
@@ -262,11 +293,12 @@ def minimize(pot: Potential, x, y, max_iter=200, x_range=(-math.inf, math.inf)):
         else:
             # not convex here (one contact: stiff along its normal, falling along the arc):
             # Newton on |eigenvalues|, floored at W / 10 cm, so the step slides down the arc
-            lam, vec = np.linalg.eigh(h)
+            g = np.array([g0, g1])
+            lam, vec = np.linalg.eigh(np.array([[h00, h01], [h01, h11]]))
             lam = np.maximum(np.abs(lam), scale / 0.1)
             st = -(vec @ ((vec.T @ g) / lam))
             s0, s1 = float(st[0]), float(st[1])
-        slope = g[0] * s0 + g[1] * s1
+        slope = g0 * s0 + g1 * s1
         t = 1.0
         for _ in range(40):
             xn, yn = x + t * s0, y + t * s1
@@ -283,12 +315,12 @@ def minimize(pot: Potential, x, y, max_iter=200, x_range=(-math.inf, math.inf)):
     # round-off, or the iterations ran out, short of the quadratic regime)
     converged = False
     for _ in range(30):
-        g, h, _ = pot.gradient_hessian(x, y)
-        det = h[0, 0] * h[1, 1] - h[0, 1] * h[1, 0]
-        if not (h[0, 0] > 0 and det > 0):
+        g0, g1, h00, h01, h11, _ = gh(x, y)
+        det = h00 * h11 - h01 * h01
+        if not (h00 > 0 and det > 0):
             break
-        s0 = -(h[1, 1] * g[0] - h[0, 1] * g[1]) / det
-        s1 = -(h[0, 0] * g[1] - h[1, 0] * g[0]) / det
+        s0 = -(h11 * g0 - h01 * g1) / det
+        s1 = -(h00 * g1 - h01 * g0) / det
         n = math.hypot(s0, s1)
         if n > 1e-6:
             break       # not near a minimum: leave it unconverged
@@ -330,7 +362,7 @@ def touch_energy(scene, a: dict, i: int, j: int, y0: float, e_bound: float = mat
     def v(phi):
         px, py = cx + rj * np.cos(phi), rj * np.sin(phi)
         d = np.hypot(px[:, None] - bx[None, :], py[:, None])
-        dl = np.clip(br[None, :] - d, 0.0, None)
+        dl = np.maximum(br[None, :] - d, 0.0)    # np.clip(., 0.0, None) is this ufunc
         es = 0.4 * bk * dl * dl * np.sqrt(dl) if law == LAW_HERTZ else 0.5 * bk * dl * dl
         return w * (py - y0) + es.sum(axis=1)
 

@@ -9,6 +9,7 @@ guard's exchangeable energy (:func:`profile_floor`).
 """
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -71,17 +72,28 @@ class CentroidProfile:
                 f"the gap between base discs {d[j] + 1} and {d[j + 1] + 1} is so wide that the "
                 "body would touch the base line y = 0 (not modelled)")
         self.trough = (xs[d[:-1]] < self.corner_x) & (self.corner_x < xs[d[1:]])
+        self.arc_of_disc = np.full(len(xs), -1, dtype=np.int64)
+        self.arc_of_disc[d] = np.arange(len(d))
+
+    # the angle limits on first use (the rigid solvers'; the guard floor of a trapped DEM run
+    # needs only the corners): the same values as computed in __init__ before
+    @functools.cached_property
+    def phi_hi(self) -> np.ndarray:
+        return self._angles(self.xl)
+
+    @functools.cached_property
+    def phi_lo(self) -> np.ndarray:
+        return self._angles(self.xr)
+
+    def _angles(self, x_end) -> np.ndarray:
         # math.atan2 (the C library's, correctly rounded on x86-64 glibc), not np.arctan2:
         # numpy dispatches its float64 arctan2 to SVML on AVX-512 CPUs, whose last bit differs
         # from the AVX2 path, and the slides' angle limits would then depend on the machine
         # (seen: 1e-12 m on a mixed row, Intel Xeon vs AMD EPYC)
-        hx, lx = self.xl - xs[d], self.xr - xs[d]
+        d, R = self.disc, self.reach
+        hx = x_end - self.base_x[d]
         hy = np.sqrt(np.maximum(R[d] ** 2 - hx ** 2, 0))
-        ly = np.sqrt(np.maximum(R[d] ** 2 - lx ** 2, 0))
-        self.phi_hi = np.array([math.atan2(a, b) for a, b in zip(hy.tolist(), hx.tolist())])
-        self.phi_lo = np.array([math.atan2(a, b) for a, b in zip(ly.tolist(), lx.tolist())])
-        self.arc_of_disc = np.full(len(xs), -1, dtype=np.int64)
-        self.arc_of_disc[d] = np.arange(len(d))
+        return np.array([math.atan2(a, b) for a, b in zip(hy.tolist(), hx.tolist())])
 
     @property
     def n_arcs(self) -> int:
@@ -153,11 +165,13 @@ def crest_points(base_x: np.ndarray, reach: np.ndarray, gx: float, gy: float):
     lo = np.searchsorted(base_x, px - span, side="left")
     hi = np.searchsorted(base_x, px + span, side="right")
     idx = np.arange(n)
-    for k in range(int((hi - lo).max(initial=0))):
-        j = lo + k
-        ok = (j < hi) & (j != idx)
-        jj = np.minimum(j, n - 1)
-        on &= ~(ok & ((px - base_x[jj]) ** 2 + py ** 2 < reach[jj] ** 2 * (1 - 1e-14)))
+    # the cover test of every circle k near each point at once, as a (point, k) array:
+    # elementwise the operations of a loop over k (the same booleans), ~3x cheaper
+    j = lo[:, None] + np.arange(int((hi - lo).max(initial=0)))[None, :]
+    ok = (j < hi[:, None]) & (j != idx[:, None])
+    jj = np.minimum(j, n - 1)
+    on &= ~(ok & ((px[:, None] - base_x[jj]) ** 2 + (py ** 2)[:, None]
+                  < reach[jj] ** 2 * (1 - 1e-14))).any(axis=1)
     left = np.maximum.accumulate(np.where(on, idx, -1))
     right = np.minimum.accumulate(np.where(on, idx, n)[::-1])[::-1]
     right = np.append(right[1:], n)
