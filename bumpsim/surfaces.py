@@ -269,11 +269,17 @@ def uncovered_span(base_x: np.ndarray, base_r: np.ndarray, body_radius: float):
     """0-based disc j after which consecutive centroid arcs fail to meet, or None.
 
     The body can bridge the row only if the centroid circles ``R_j = r + r_j`` leave no hole
-    between ``x_1`` and ``x_N``; otherwise it would fall through a gap.
+    between ``x_1`` and ``x_N``; otherwise it would fall through a gap. Circles that meet on
+    the base line (a corner at height ``y <= 1e-7 R_j``: zero within the round-off of
+    ``√(R² − d²)``, ~√ε R) are a hole too: their normals there are horizontal and cannot hold
+    the body up (``surface.gap_ratio = 12`` under a 0.3 m body on 0.05 m discs: 2 R_j apart).
     """
     arcs = centroid_arcs(base_x, base_r, body_radius)
     for (j, _a, b), (_k, a2, _b2) in zip(arcs[:-1], arcs[1:]):
         if a2 - b > 1e-12 * max(1.0, abs(b)):
+            return j
+        reach = body_radius + float(base_r[j])
+        if reach * reach - (b - float(base_x[j])) ** 2 <= (1e-7 * reach) ** 2:
             return j
     return None
 

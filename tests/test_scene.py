@@ -126,6 +126,9 @@ BAD = [
      "would fall through"),
     ({"gravity": float("nan")}, "gravity"),
     ({"surface": {"radii": [0.1, 0.1]}}, "surface.radii is only used"),
+    # centroid circles (0.35 m) exactly 2 R apart meet on the base line: no support
+    ({"surface": {"gap_ratio": 12}}, "surface gap after base disc 1 = 0.6000000000000001 m is "
+                                     "too wide for a body of radius 0.3"),
 ]
 
 
@@ -352,3 +355,9 @@ def test_dotted_key_in_scene_mapping_explained():
     with pytest.raises(SceneError, match=r"scene key 'contact.damping': a scene nests its "
                                          r"sections; dotted keys are overrides"):
         load_scene({"contact.damping": 0.5})
+
+
+def test_corner_just_above_the_base_line_still_bridges():
+    """A gap a hair narrower than 2 R (the corner 1.3 cm above the base line) is a valid row."""
+    x = load_scene({"surface": {"gap_ratio": 11.99}}).base_x
+    assert x[1] - x[0] == pytest.approx(0.6995)
