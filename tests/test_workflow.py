@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import bumpsim
 from bumpsim import experiments as ex
 from bumpsim.result import open_result, write_netcdf
 
@@ -340,6 +341,10 @@ def test_parse_sweep_and_cases():
     cases = ex.expand_sweeps([("a.b", [1, 2]), ("c.d", ["x"])])
     assert cases == [[("a.b", 1), ("c.d", "x")], [("a.b", 2), ("c.d", "x")]]
     assert ex.case_name(cases[0]) == "b~1_d~x"
+    # a key swept twice (also inside a joint sweep) would set two values per case
+    for sweeps in ([("a.b", [1, 2]), ("a.b", [3])], [("a.b|c.d", [(1, 2)]), ("c.d", [3])]):
+        with pytest.raises(bumpsim.SceneError, match=r"(a\.b|c\.d) is swept more than once"):
+            ex.expand_sweeps(sweeps)
 
 
 def test_trough_of_uniform_row_is_midway():

@@ -50,10 +50,17 @@ def parse_sweep(text: str) -> tuple[str, list]:
 
 def expand_sweeps(sweeps) -> list[list[tuple[str, object]]]:
     """Cartesian product of ``[(key, values), ...]`` -> list of cases ``[(key, value), ...]``;
-    a joint key ``a|b`` contributes its keys with the parts of one value."""
+    a joint key ``a|b`` contributes its keys with the parts of one value. A key swept twice is
+    a SceneError (its cases would each set it twice, the last value winning)."""
+    from ..scene import SceneError
+
     if not sweeps:
         return [[]]
     keys = [k for k, _ in sweeps]
+    flat = [part for k in keys for part in k.split("|")]
+    if twice := sorted({k for k in flat if flat.count(k) > 1}):
+        raise SceneError(f"--sweep: {twice[0]} is swept more than once (give all its values in "
+                         "one --sweep, or sweep keys together with key1|key2=a1|a2,...)")
     cases = []
     for combo in itertools.product(*(v for _, v in sweeps)):
         case = []
