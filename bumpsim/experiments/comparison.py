@@ -9,7 +9,6 @@ import xarray as xr
 
 from .checks import Check
 from .metrics import STATUS_FLAGS, per_disc_loss
-from .scipy_port import count_peaks, ks_uniform_pvalue, spearman_rho
 
 __all__ = ["Check", "compare", "write_comparison"]
 
@@ -24,10 +23,12 @@ def _fmt(x, digits=3):
 
 
 def _spearman(a, b) -> float:
+    from scipy.stats import spearmanr
+
     ok = np.isfinite(a) & np.isfinite(b)
     if ok.sum() < 3:
         return np.nan
-    return spearman_rho(a[ok], b[ok])
+    return float(spearmanr(a[ok], b[ok]).statistic)
 
 
 def _select(ds: xr.Dataset, **kw) -> xr.Dataset:
@@ -63,6 +64,8 @@ def _sawtooth_teeth(ds: xr.Dataset) -> int:
     """Teeth of the v_x(S) saw: local maxima of v_x on the first forward passage, resampled on a
     grid of 1/20 of the median disc pitch, at least half a pitch apart and standing out by at
     least 1 % of v0 (so contact chatter and rounding do not count)."""
+    from scipy.signal import find_peaks
+
     s, vx = ds["S"].values, ds["vx"].values
     keep = np.concatenate(([True], np.diff(np.maximum.accumulate(s)) > 0))
     s, vx = s[keep], vx[keep]
@@ -73,7 +76,8 @@ def _sawtooth_teeth(ds: xr.Dataset) -> int:
     grid = np.arange(0.0, s[-1], step)
     v = np.interp(grid, s, vx)
     v0 = abs(float(vx[0])) or 1.0
-    return count_peaks(v, distance=10, prominence=0.01 * v0)
+    peaks, _ = find_peaks(v, distance=10, prominence=0.01 * v0)
+    return int(len(peaks))
 
 
 #: the inputs :func:`compare` reads (the workflow's experiment names)
@@ -320,7 +324,9 @@ def compare(inputs: dict) -> list[Check]:
                       f"{int(np.sum(other > 1))} with L_r > 1; "
                       f"{int(np.sum(rest > 0.9))} in (0.9, 1)")
             if len(rest) >= 5:
-                p = ks_uniform_pvalue(rest, 0.0, 0.9)
+                from scipy.stats import kstest
+
+                p = float(kstest(rest, "uniform", args=(0.0, 0.9)).pvalue)
                 cr[6].set(f"p = {_fmt(p)} (n = {len(rest)}); {beside}", p >= 0.05)
             else:
                 cr[6].set(f"only {len(rest)} runs with L_r in [0, 1) (needs 5); {beside}",
