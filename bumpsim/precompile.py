@@ -115,6 +115,17 @@ def build_modules(names) -> dict:
             for n in names}
 
 
+#: a build process of only these kernels compiles :data:`MIXINS_FIRST_SOURCES` of numba's C
+#: helpers (shared by every module of a cache folder) before its kernels: the workflow's
+#: lighter compile job (``event,paper``, ~12 s of CPU against ~12.5 s for ``disc,body`` without
+#: the helpers), so that the helpers' gcc time (~1.7 s) is split between the two jobs instead
+#: of all of it falling to ``disc,body``, which links its first module first and is the cold
+#: run's critical path (docs/performance.md §6i.cold)
+MIXINS_FIRST = frozenset({"event", "paper"})
+#: the sources it compiles: ``modulemixin.c`` (with ``_helperlib.c``), ~0.85 s of the ~1.7 s
+MIXINS_FIRST_SOURCES = ("modulemixin",)
+
+
 def _build_here(names) -> dict:
     """The build process's work (:func:`build_modules`)."""
     report = {}
@@ -122,6 +133,11 @@ def _build_here(names) -> dict:
         aot.prepare_build_process()
     except Exception as exc:       # numba's internals differ: no module, the JIT remains
         return {n: {"seconds": 0.0, "error": f"{type(exc).__name__}: {exc}"} for n in names}
+    if names and set(names) <= MIXINS_FIRST:
+        try:
+            aot.build_mixins(MIXINS_FIRST_SOURCES)
+        except Exception:          # no C compiler, ...: the first build raises it again
+            pass
     for n in names:
         t0 = time.perf_counter()
         error = None

@@ -67,17 +67,45 @@ def test_every_warm_up_call_runs_the_aot_module(built):
         assert r["aot"] and r["jit_calls"] == 0, (name, r)
 
 
+def test_c_helpers_compiled_once_without_debug_info(built):
+    """numba's C helpers are compiled once per folder at ``aot._MIXIN_CFLAGS`` (-O1 -g0: ~1.7 s
+    of gcc instead of ~3.0 s at the interpreter's -O3 -g): one set of objects, no DWARF."""
+    root, _report = built
+    assert len(list(aot.folder().glob("mixins-*"))) == 1
+    manifests = list(aot.folder().glob("mixins-*/*/objects.json"))     # one per source
+    assert {m.parent.name for m in manifests} >= {"modulemixin", "nrt"}
+    objects = [m.parent / rel for m in manifests for rel in json.loads(m.read_text())]
+    assert len(objects) == len(manifests) and all(o.is_file() for o in objects)
+    for o in objects:
+        assert b".debug_info" not in o.read_bytes(), o
+
+
+def _meaningful(name, out):
+    """The DEM kernels' buffers cut to their counts: their sample and impact buffers are
+    ``np.empty`` (dem_disc._SAMPLE_ROWS, dem_body), the rows past ``n_s``/``n_i`` hold whatever
+    the memory held."""
+    if name not in ("disc", "body"):
+        return out
+    samples, n_s, colls, n_c, impacts, n_i, status, steps = out[:8]
+    cut = (samples[:n_s], n_s, colls[:n_c], n_c, impacts[:n_i], n_i, status, steps)
+    if name == "body":
+        fsamples, diag = out[8:]
+        cut += (fsamples[:n_s], diag)
+    return cut
+
+
 @pytest.mark.parametrize("name", list(SCENES))
 def test_aot_kernels_are_bitwise_the_jit(built, name):
-    """Same arguments, same outputs to the last bit (samples, collisions, impacts, counters)."""
+    """Same arguments, same outputs to the last bit (samples, collisions, impacts, counters;
+    of the disc kernel's buffers the rows it reports as written)."""
     table = aot.load(name)
     assert table
     calls = precompile.kernel_arguments(name, SCENES[name])
     assert len(calls) == len(SCENES[name])
     for args in calls:
         fn = table[aot.type_key(args)]
-        a = fn(*args)
-        b = kernels.jit_kernel(name)(*args)
+        a = _meaningful(name, fn(*args))
+        b = _meaningful(name, kernels.jit_kernel(name)(*args))
         assert _equal(a, b)
     meta = json.loads((aot.folder() / f"{name}.json").read_text())
     assert meta["key"] == aot.cache_key() and len(meta["exports"]) >= 1

@@ -67,7 +67,7 @@ def _infer(name):
     return len(rounds), literal_calls
 
 
-@pytest.mark.parametrize("name", ["disc", "body", "event"])
+@pytest.mark.parametrize("name", ["disc", "body", "event", "paper"])
 def test_kernel_types_settle_in_one_round(name):
     rounds, literal_calls = _infer(name)
     assert rounds == 2, f"kernel {name}: type inference took {rounds} rounds"

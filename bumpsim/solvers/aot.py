@@ -238,6 +238,17 @@ def _jit_flags(dispatcher):
 #: :func:`_shared_mixins`)
 _MIXIN_NAME = "_bumpsim_aot"
 
+#: gcc flags for numba's C helpers, after the interpreter's own (``-g -O3``; the last wins):
+#: ~1.7 s of gcc instead of ~3.0 s, once per folder (docs/performance.md §6i.cold). The
+#: kernels' machine code is LLVM's and does not change; what they call of the helpers is off
+#: their loops (checked with objdump on the modules): the NRT allocation
+#: (``NRT_MemInfo_alloc_aligned``: a sample buffer's growth, the contact buffers) and release
+#: (``NRT_MemInfo_call_dtor``), the argument adapters of the entry points (per array argument
+#: of a call), the GIL calls of an error path, and ``numba_frexp``/``numba_ldexp``
+#: (``flight.hypot``: a finiteness test around libm's exact ``frexp``/``ldexp``). A call of the
+#: event kernel costs ~0.2 µs more than at ``-O3``; at ``-O0`` (1.1 s of gcc) ~1.5 µs more.
+_MIXIN_CFLAGS = ("-O1", "-g0")
+
 
 def _shared_mixins(cc, where: Path) -> None:
     """Make ``cc`` link numba's C helper objects compiled once for the folder ``where`` instead
@@ -250,31 +261,69 @@ def _shared_mixins(cc, where: Path) -> None:
     ``pycc_init__bumpsim_aot``, its init function pointed there (each module links its own
     copy, as it already does for the helpers' other global symbols, ``NRT_*``,
     ``numba_list_*``: extension modules are loaded ``RTLD_LOCAL``, so one module's symbols
-    never bind another's). The objects live in ``where/mixins-<hash>/`` (``where`` is keyed on
-    numba's and Python's versions, :func:`cache_key`; the hash covers the compiler command,
-    flags, macros and sources), compiled into a temporary folder and renamed (atomic); a lock
-    file makes a second process that needs them at the same time (the other compile job of
-    a workflow) wait for the first instead of compiling them again."""
+    never bind another's). The objects live in ``where/mixins-<hash>/<source>/`` (``where`` is
+    keyed on numba's and Python's versions, :func:`cache_key`; the hash covers the compiler
+    command, flags, macros and sources), one folder per source file, compiled into a
+    temporary folder and renamed (atomic); a lock file per source makes a second process that
+    needs it at the same time (the other compile job of a workflow) wait for the first instead
+    of compiling it again, and lets two processes compile different sources at once
+    (:func:`build_mixins`)."""
+    objects = _mixin_objects(cc, where)
+    cc._init_function = f"pycc_init_{_MIXIN_NAME}"
+    cc._compile_mixins = lambda _build_dir: objects()
+
+
+def _mixin_objects(cc, where: Path):
+    """A function ``(stems=None) -> [object path]`` that compiles (once per folder, see
+    :func:`_shared_mixins`) and returns the objects of numba's C helper sources whose file stem
+    is in ``stems`` (default: all)."""
     defines = [(k, _MIXIN_NAME if k == "PYCC_MODULE_NAME" else v)
                for k, v in cc._get_mixin_defines()]
-    sources = cc._get_mixin_sources()
+    sources = [os.path.normpath(s) for s in cc._get_mixin_sources()]
     include_dirs = cc._toolchain.get_python_include_dirs()
-    cflags = cc._get_extra_cflags()
+    cflags = cc._get_extra_cflags() + list(_MIXIN_CFLAGS)
     compiler = cc._toolchain._compiler
     recipe = json.dumps([defines, sources, include_dirs, cflags,
                          getattr(compiler, "compiler_so", None)], default=str)
-    final = where / f"mixins-{hashlib.sha256(recipe.encode()).hexdigest()[:12]}"
-    manifest = final / "objects.json"
+    base = where / f"mixins-{hashlib.sha256(recipe.encode()).hexdigest()[:12]}"
 
-    def objects(_build_dir):
-        if not manifest.is_file():
-            with _folder_lock(where / ".mixins.lock"):
-                if not manifest.is_file():
-                    _compile_mixins(cc, where, final, sources, include_dirs, defines, cflags)
-        return [str(final / rel) for rel in json.loads(manifest.read_text())]
+    def objects(stems=None):
+        out = []
+        for src in sources:
+            stem = Path(src).stem
+            if stems is not None and stem not in stems:
+                continue
+            final = base / stem
+            manifest = final / "objects.json"
+            if not manifest.is_file():
+                base.mkdir(parents=True, exist_ok=True)
+                with _folder_lock(where / f".{base.name}-{stem}.lock"):
+                    if not manifest.is_file():
+                        _compile_mixins(cc, base, final, [src], include_dirs, defines, cflags)
+            out += [str(final / rel) for rel in json.loads(manifest.read_text())]
+        return out
 
-    cc._init_function = f"pycc_init_{_MIXIN_NAME}"
-    cc._compile_mixins = objects
+    return objects
+
+
+def build_mixins(stems=None) -> None:
+    """Compile numba's C helper sources ``stems`` (file stems, default all) for this machine's
+    folder now, unless they are there; a module build compiles whatever is still missing
+    (:func:`_shared_mixins`). The workflow's lighter compile job compiles
+    ``modulemixin.c`` (half of the helpers' gcc time) before its kernels
+    (:data:`bumpsim.precompile.MIXINS_FIRST`), so the other job, the longer one, compiles only
+    the other half when it links its first module."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")     # NumbaPendingDeprecationWarning (module doc)
+        from numba.pycc import CC
+
+    where = folder()
+    if where is None:
+        raise RuntimeError("no AOT modules on this platform (no /proc/cpuinfo)")
+    where.mkdir(parents=True, exist_ok=True)
+    _mixin_objects(CC(_MIXIN_NAME), where)(stems)
 
 
 def _compile_mixins(cc, where, final, sources, include_dirs, defines, cflags) -> None:

@@ -144,13 +144,18 @@ def close_collision(colls, pend, vx, e_beta):
 
 
 @numba.njit(**_JIT)
-def grow(a, rows):
-    """A copy of ``a`` with ``rows`` rows (>= its own), the new rows zero (the one growable
-    buffer of every kernel: both DEM kernels and the event kernel). An explicit copy, not
-    ``b[:a.shape[0]] = a``: numba 0.68 compiles slice assignment with its broadcasting checks
-    and their error-message string code, ~3.5 s of CPU per cold build (docs/performance.md
-    §6d); same values."""
-    b = np.zeros((rows, a.shape[1]))
+def grow(a, rows, zero):
+    """A copy of ``a`` with ``rows`` rows (>= its own), the new rows zero if ``zero``, else
+    unset (``np.empty``: for a buffer whose rows are written whole before they are read, the
+    disc kernel's samples; the pages of rows never reached are never touched) (the one
+    growable buffer of every kernel: both DEM kernels and the event kernel). An explicit copy,
+    not ``b[:a.shape[0]] = a``: numba 0.68 compiles slice assignment with its broadcasting
+    checks and their error-message string code, ~3.5 s of CPU per cold build
+    (docs/performance.md §6d); same values."""
+    if zero:
+        b = np.zeros((rows, a.shape[1]))
+    else:
+        b = np.empty((rows, a.shape[1]))
     for i in range(a.shape[0]):
         for j in range(a.shape[1]):
             b[i, j] = a[i, j]

@@ -263,11 +263,14 @@ def run_clump(cx, creach, cbound, cstart, ex, ey, er, stiff, damp, lo, hi,
     n = cx.shape[0]
     na = bx.shape[0]
     n_out = int(t_max / output_every) + 3
-    samples = np.zeros((n_out, N_SAMPLE))
-    fsamples = np.zeros((n_out if friction > 0.0 else 0, N_FRICTION))
+    # np.empty (docs/performance.md §6i.cold): rows up to n_s (n_i) are written whole before
+    # anything reads them, the others are never read nor their pages touched (no memset of
+    # n_out and max_impacts rows per run)
+    samples = np.empty((n_out, N_SAMPLE))
+    fsamples = np.empty((n_out if friction > 0.0 else 0, N_FRICTION))
     diag = np.zeros(N_DIAG)
     colls = np.zeros((n, N_COLL))
-    impacts = np.zeros((max_impacts, N_IMPACT))
+    impacts = np.empty((max_impacts, N_IMPACT))
     touched = np.zeros(n, dtype=np.bool_)
     for k in range(touched0.shape[0]):
         touched[touched0[k]] = True

@@ -69,6 +69,16 @@ MAX_CONTACTS = 8
 
 _JIT = dict(cache=True, error_model="numpy")
 _GROW_ROWS = 1024          # initial rows of the growable output buffers
+#: the sample buffer doubles up to this many rows (6.8 MB: small buffers come from malloc's
+#: heap, whose pages the runs of a batch reuse), then takes at once every sample the run can
+#: still take (``n_out``) up to :data:`_SAMPLE_ROWS` (2^21 rows, 218 MB of address space;
+#: doubling again beyond). Its rows are ``np.empty`` (``grow(..., NO)``): every row up to
+#: ``n_s`` is written whole (``write_sample``) before anything reads it, the rest is never
+#: read, and the pages of rows a run does not reach are never touched. A dense work_precision
+#: run of 1.2 M samples zeroed and copied ~4 M rows of doubling buffers (110 k page faults);
+#: now ~1.3 M rows (docs/performance.md §6i.cold). The same values in the rows returned
+_DOUBLE_ROWS = 1 << 16
+_SAMPLE_ROWS = 1 << 21
 
 
 @numba.njit(**_JIT)
@@ -148,7 +158,7 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
     """
     n = base_x.shape[0]
     n_out = int(t_max / output_every) + 3
-    samples = np.zeros((min(n_out, _GROW_ROWS), N_SAMPLE))
+    samples = np.empty((min(n_out, _GROW_ROWS), N_SAMPLE))
     colls = np.zeros((min(n, _GROW_ROWS) + MAX_CONTACTS, N_COLL))
     impacts = np.zeros((min(max_impacts, _GROW_ROWS), N_IMPACT))
     touched = np.zeros(n, dtype=np.bool_)
@@ -237,14 +247,17 @@ def run_disc(base_x, reach, stiffness, damp, max_overlap, lo, hi, crest_left, cr
         # grow the buffers here, outside the time loop, so that inside it they are invariant
         cap_s = capacity(samples, n_out)
         if n_s >= cap_s:
-            samples = grow(samples, min(n_out, 2 * samples.shape[0]))
+            rows = 2 * samples.shape[0]
+            if rows > _DOUBLE_ROWS:
+                rows = max(rows, _SAMPLE_ROWS)
+            samples = grow(samples, min(n_out, rows), NO)
             cap_s = capacity(samples, n_out)
         if n_c + MAX_CONTACTS > colls.shape[0]:
-            colls = grow(colls, 2 * colls.shape[0])
+            colls = grow(colls, 2 * colls.shape[0], YES)
         cap_c = colls.shape[0] - MAX_CONTACTS
         cap_i = capacity(impacts, max_impacts)
         if n_i + MAX_CONTACTS > cap_i:
-            impacts = grow(impacts, min(max_impacts, 2 * impacts.shape[0]))
+            impacts = grow(impacts, min(max_impacts, 2 * impacts.shape[0]), YES)
             cap_i = capacity(impacts, max_impacts)
         while True:
             # room for one sample and MAX_CONTACTS collisions and impacts in this pass

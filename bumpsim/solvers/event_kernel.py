@@ -262,7 +262,7 @@ def event_kernel(env_cx, env_R, env_e, env_disc, env_xr, phi_lo, phi_hi, corner_
                         n_cuts += 1
                 E_beta += dE
                 if ni == imps.shape[0]:
-                    imps = grow(imps, 2 * ni)
+                    imps = grow(imps, 2 * ni, YES)
                 imps[ni, 0] = t
                 imps[ni, 1] = x
                 imps[ni, 2] = env_disc[i] + 1
@@ -306,7 +306,7 @@ def event_kernel(env_cx, env_R, env_e, env_disc, env_xr, phi_lo, phi_hi, corner_
             break
         events += 1
         if ns == segs.shape[0]:
-            segs = grow(segs, 2 * ns)
+            segs = grow(segs, 2 * ns, YES)
         if mode == SLIDE:
             i = mode_arc
             cx, R = env_cx[i], env_R[i]

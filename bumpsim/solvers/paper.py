@@ -22,6 +22,14 @@ from .setup import line_gravity
 # ================================================================================================
 _FLY, _SLIDE = 0, 1
 
+#: typed constants for the kernel's loop variables and its callee's start index, as
+#: ``common.I0`` etc. for the DEM kernels (a literal ``0``/``-1``/``False`` is typed as a
+#: ``Literal`` until a later assignment widens it: one more round of numba's type inference,
+#: and ``_paper_arc_at`` compiled for ``Literal[int](0)`` too; docs/performance.md §6i.cold).
+#: Not imported from :mod:`.common`, which imports numba
+_I0 = np.int64(0)
+_I_1 = np.int64(-1)
+
 #: the kernel and its callees: plain functions here, made ``@numba.njit(cache=True)``
 #: dispatchers on first access (PEP 562 ``__getattr__`` at the end of the module; numba's
 #: import costs ~0.25 s of a process that runs the ahead-of-time module instead)
@@ -84,21 +92,23 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, gx, 
     sth = gx / g
     n_env = len(env_cx)
     n_samp = int(t_max / every) + 3
-    samp = np.zeros((n_samp, 13))
-    ns = 0
+    # np.empty (docs/performance.md §6i.cold): the rows up to ns are written whole (the
+    # columns this algorithm has no value for as 0.0), the others never read or touched
+    samp = np.empty((n_samp, 13))
+    ns = _I0
     colls = np.zeros((n_env + 1, 8))
-    nc = 0
-    imps = np.zeros((max_imp, 4))
-    ni = 0
-    n_imp_total = 0
+    nc = _I0
+    imps = np.empty((max_imp, 4))                     # rows up to ni written whole
+    ni = _I0
+    n_imp_total = _I0
     touched = np.zeros(n_env, dtype=np.bool_)
     status = RUNNING
     x, y, vx, vy = x0, y0, vx0, vy0
-    i = _paper_arc_at(x, 0, env_xr)
+    i = _paper_arc_at(x, _I0, env_xr)
     D = math.hypot(x - env_cx[i], y)                  # eq. 4
     R = env_R[i]
     w = 0.0
-    i_s = -1
+    i_s = _I_1
     if abs(D - R) <= 1e-9 * R:                       # D = R: sliding (eq. 29 at departure)
         mode = _SLIDE
         i_s = i
@@ -114,10 +124,10 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, gx, 
     x_start, y_start = x, y
     Eb = 0.0
     n_steps = int(math.ceil(t_max / dt - 1e-9))
-    step = 0
+    step = _I0
     t = 0.0
     next_sample = 0.0
-    last_coll = -1
+    last_coll = _I_1
     while True:
         # ---- output (decimated) -----------------------------------------------------------
         if t >= next_sample - 1e-12 * every or status != RUNNING:
@@ -134,7 +144,10 @@ def _paper_kernel(env_cx, env_R, env_xr, env_e, env_disc, x_lo, x_hi, mass, gx, 
                 samp[ns, 2] = y
                 samp[ns, 3] = vx
                 samp[ns, 4] = vy
+                samp[ns, 5] = 0.0
+                samp[ns, 6] = 0.0
                 samp[ns, 7] = 0.5 * mass * (vx * vx + vy * vy)
+                samp[ns, 8] = 0.0
                 samp[ns, 9] = mass * g * ((y - y_start) * cth - (x - x_start) * sth)
                 samp[ns, 10] = Eb
                 samp[ns, 11] = fx
