@@ -213,10 +213,11 @@ def test_ci_work_precision(ci_run):
         assert ds.attrs["validation_dt_ref"] == 2.5e-6
         assert np.isfinite(ds["err_S_stop"].values).all()
         # the timing rule of config work_precision (repeats 5, timed_seconds 0.1): a point is
-        # timed once more only while its timed runs add up to less than 0.1 s
+        # timed once more only while its timed runs add up to less than 0.1 s, so a point
+        # timed once took >= 0.1 s (the median of several may be anything: 0.09 + 0.12 s)
         n, wall = ds["timed_runs"].values, ds["wall_seconds"].values
         assert (ds.attrs["timing_repeats"], ds.attrs["timing_timed_seconds"]) == (5, 0.1)
-        assert ((n >= 1) & (n <= 5)).all() and (n[wall >= 0.1] == 1).all()
+        assert ((n >= 1) & (n <= 5)).all() and (wall[n == 1] >= 0.1).all()
         assert ds.attrs["validation_event_matched_cached"] == ""   # first run: computed
     assert "| dem |" in (work / "results" / "work_precision" / "work_precision.md").read_text()
     assert list((work / "results" / "cache" / "work_precision").glob("*.npz"))
