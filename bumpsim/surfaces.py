@@ -286,7 +286,8 @@ def uncovered_span(base_x: np.ndarray, base_r: np.ndarray, body_radius: float):
 
 def read_profile_csv(path: str) -> tuple[np.ndarray, np.ndarray]:
     """Read a measured profile: CSV with header ``radius,gap`` (m); ``gap`` is the gap to the
-    next disc, empty (or absent) on the last row. Raises ``ValueError`` naming the row."""
+    next disc, empty (or absent) on the last row (a value there is an error: a disc missing?).
+    Raises ``ValueError`` naming the row."""
     import csv
 
     radii, gaps = [], []
@@ -296,10 +297,14 @@ def read_profile_csv(path: str) -> tuple[np.ndarray, np.ndarray]:
             raise ValueError(f"{path}: expected a header with columns 'radius' and 'gap'")
         rows = list(reader)
     for i, row in enumerate(rows, start=2):
+        last = i - 2 == len(rows) - 1
+        g = (row.get("gap") or "").strip()
+        if last and g:          # a gap after the last disc: a row missing, or a stray value
+            raise ValueError(f"{path}, line {i}: the last disc has a gap ({g}) but no next "
+                             "disc: leave its gap empty, or add the next disc")
         try:
             radii.append(float(row["radius"]))
-            g = (row.get("gap") or "").strip()
-            if i - 2 < len(rows) - 1:
+            if not last:
                 gaps.append(float(g))
         except (TypeError, ValueError):
             raise ValueError(f"{path}, line {i}: cannot read radius/gap from {row}") from None

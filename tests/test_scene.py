@@ -146,6 +146,9 @@ def test_bad_csv(tmp_path):
         load_scene({"surface": {"kind": "explicit", "file": str(f)}})
     with pytest.raises(SceneError, match="no such file"):
         load_scene({"surface": {"kind": "explicit", "file": str(tmp_path / "nope.csv")}})
+    f.write_text("radius,gap\n0.05,0.01\n0.05,0.01\n")      # a gap after the last disc
+    with pytest.raises(SceneError, match=r"line 3: the last disc has a gap \(0.01\) but no next"):
+        load_scene({"surface": {"kind": "explicit", "file": str(f)}})
 
 
 def _old_validator():
