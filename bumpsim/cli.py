@@ -227,8 +227,8 @@ def _cmd_figure(args) -> int:
     from .plots import FIGURES, make_figure
 
     if args.list:
-        for name, (_, desc) in sorted(FIGURES.items()):
-            print(f"{name:16s} {desc}")
+        for name, (_, desc, needs) in sorted(FIGURES.items()):
+            print(f"{name:16s} [{needs}] {desc}")
         return 0
     names = [n for n in (args.name or "").split(",") if n]
     if not names or len(args.output) != len(names):

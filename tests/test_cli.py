@@ -180,6 +180,31 @@ def test_unreadable_input_is_one_error_line_no_output(tmp_path, capsys, command,
     assert not out.exists()
 
 
+def test_figure_checks_its_input_kind(tmp_path, capsys):
+    """A run-file figure given a summary, or a summary figure given run files, is exit 2 with
+    one error line and no PNG (they drew a figure of the wrong data, or crashed with an
+    IndexError / a matplotlib error, depending on the figure)."""
+    run, batch = tmp_path / "r.nc", tmp_path / "b.nc"
+    assert main(["run", "-q", "-o", str(run), "--set", "solver.t_max=0.3"]) == 0
+    assert main(["batch", "-q", "-o", str(batch), "--set", "solver.t_max=0.3",
+                 "--sweep", "contact.damping=0.5,0.9"]) == 0
+    capsys.readouterr()
+    for name, given, message in [("energy_budget", batch, "drawn from run files"),
+                                 ("validation", batch, "drawn from run files"),
+                                 ("gap_ybar", run, "drawn from a summary"),
+                                 ("mixed_lr", run, "drawn from a summary")]:
+        out = tmp_path / f"{name}.png"
+        assert main(["figure", name, str(given), "-o", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert f"figure {name!r} is {message}" in err and str(given) in err, err
+        assert not out.exists()
+    assert main(["figure", "-q", "validation", str(run), "-o", str(tmp_path / "v.png")]) == 0
+    assert (tmp_path / "v.png").stat().st_size > 0
+    assert main(["figure", "--list"]) == 0
+    listed = capsys.readouterr().out
+    assert "validation       [runs]" in listed and "gap_ybar         [summary]" in listed
+
+
 def test_compare_unknown_input_name(tmp_path, capsys):
     a = tmp_path / "a.nc"
     assert main(["run", "-q", "-o", str(a), "--set", "solver.t_max=0.3"]) == 0

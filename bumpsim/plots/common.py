@@ -25,12 +25,20 @@ plt.rcParams.update({
 })
 
 
-def figure(name: str, description: str):
-    """Register a figure function under ``name``."""
+def figure(name: str, description: str, needs: str = "runs"):
+    """Register a figure function under ``name``, drawn from run files (``needs="runs"``:
+    ``bumpsim run`` outputs) or from summaries (``"summary"``: ``bumpsim batch`` /
+    ``summarize`` outputs, :func:`summary_figure`); :func:`make_figure` checks the inputs are
+    of that kind."""
     def deco(fn):
-        FIGURES[name] = (fn, description)
+        FIGURES[name] = (fn, description, needs)
         return fn
     return deco
+
+
+def summary_figure(name: str, description: str):
+    """:func:`figure` of a figure drawn from summaries."""
+    return figure(name, description, needs="summary")
 
 
 def load(paths):
@@ -155,7 +163,14 @@ def make_figure(name: str, inputs, output) -> Path:
         raise ValueError(f"figure {name!r}: unknown; known: {', '.join(sorted(FIGURES))}")
     if not inputs:
         raise ValueError(f"figure {name!r}: no input files")
-    fn, _ = FIGURES[name]
+    fn, _, needs = FIGURES[name]
+    runs, sums = split(inputs)
+    if needs == "runs" and sums:
+        raise ValueError(f"figure {name!r} is drawn from run files (bumpsim run), not from "
+                         f"summaries: {sums[0][0]}")
+    if needs == "summary" and not sums:
+        raise ValueError(f"figure {name!r} is drawn from a summary (bumpsim batch or "
+                         f"summarize), not from run files: {runs[0][0]}")
     return save(fn(list(inputs)), output)
 
 

@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 from ..experiments import incline as inc
-from .common import figure, plt, split
+from .common import summary_figure, plt, split
 
 REGIME_COLOURS = {"trapped": "#3b6fb6", "steady": "#3a9d5d", "accelerating": "#d1495b",
                   "undetermined": "#b0b0b0"}
@@ -35,7 +35,7 @@ def _legend_regimes(ax, loc="upper left"):
               loc=loc, fontsize=7, title="regime")
 
 
-@figure("incline_regimes", "Incline: regime bands and v-bar vs slope (DEM both conventions, "
+@summary_figure("incline_regimes", "Incline: regime bands and v-bar vs slope (DEM both conventions, "
                            "event)")
 def fig_regimes(inputs):
     summ, _ = _parts(inputs)
@@ -75,7 +75,7 @@ def fig_regimes(inputs):
     return fig
 
 
-@figure("incline_friction", "Incline: friction law mu_eff = tan(theta) vs v-bar (log-log) "
+@summary_figure("incline_friction", "Incline: friction law mu_eff = tan(theta) vs v-bar (log-log) "
                             "beside the horizontal runs' law")
 def fig_friction(inputs):
     summ, horiz = _parts(inputs)
@@ -119,7 +119,7 @@ def fig_friction(inputs):
     return fig
 
 
-@figure("incline_phase", "Incline: regime map slope x size ratio R/r with theta_T, theta_acc "
+@summary_figure("incline_phase", "Incline: regime map slope x size ratio R/r with theta_T, theta_acc "
                          "(each cell from every v0)")
 def fig_phase(inputs):
     summ, _ = _parts(inputs)
@@ -166,7 +166,7 @@ def fig_phase(inputs):
     return fig
 
 
-@figure("incline_trapping", "Incline: distance before rest vs slope and v0, with the fit of "
+@summary_figure("incline_trapping", "Incline: distance before rest vs slope and v0, with the fit of "
                             "L* = r exp[A (R/r)^3 sin^2 theta]")
 def fig_trapping(inputs):
     summ, _ = _parts(inputs)
@@ -190,7 +190,7 @@ def fig_trapping(inputs):
     return fig
 
 
-@figure("incline_random", "Incline: v-bar on seeded random rows vs the uniform row of the same "
+@summary_figure("incline_random", "Incline: v-bar on seeded random rows vs the uniform row of the same "
                           "mean pitch")
 def fig_random(inputs):
     summ, _ = _parts(inputs)

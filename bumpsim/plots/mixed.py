@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import figure, plt, split
+from .common import summary_figure, plt, split
 
 READ_LABEL = {"absolute": "gap N(20, 6.5) mm", "percent": "gap coefficient N(20, 6.5) %"}
 
@@ -28,7 +28,7 @@ def _flat(ds, name, size_name):
     return np.concatenate(out) if out else np.array([])
 
 
-@figure("mixed_radii", "Fig. 16: histogram of base disc radii of the mixed surfaces")
+@summary_figure("mixed_radii", "Fig. 16: histogram of base disc radii of the mixed surfaces")
 def fig_radii(inputs):
     ds, readings = _mixed(inputs)
     sub = _sel(ds, readings[0])  # radii are drawn first: identical for every gap reading
@@ -47,7 +47,7 @@ def fig_radii(inputs):
     return fig
 
 
-@figure("mixed_gaps", "Fig. 17: histogram of gaps of the mixed surfaces (each gap reading)")
+@summary_figure("mixed_gaps", "Fig. 17: histogram of gaps of the mixed surfaces (each gap reading)")
 def fig_gaps(inputs):
     ds, readings = _mixed(inputs)
     fig, axes = plt.subplots(1, len(readings), figsize=(5.5 * len(readings), 4), squeeze=False)
@@ -63,7 +63,7 @@ def fig_gaps(inputs):
     return fig
 
 
-@figure("mixed_energy", "Fig. 18: energy dissipated at (and up to) the 15th primary collision "
+@summary_figure("mixed_energy", "Fig. 18: energy dissipated at (and up to) the 15th primary collision "
         "vs mean collision angle")
 def fig_energy(inputs):
     ds, readings = _mixed(inputs)
@@ -94,7 +94,7 @@ def fig_energy(inputs):
     return fig
 
 
-@figure("mixed_lr", "Fig. 19: probability of the normalised distance L_r = S_gamma_max/S_stop")
+@summary_figure("mixed_lr", "Fig. 19: probability of the normalised distance L_r = S_gamma_max/S_stop")
 def fig_lr(inputs):
     ds, readings = _mixed(inputs)
     fig, ax = plt.subplots(figsize=(7.5, 4.3))

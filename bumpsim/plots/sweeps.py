@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .common import colours, figure, plt, split
+from .common import colours, summary_figure, plt, split
 
 
 def _gap_summary(inputs):
@@ -36,21 +36,21 @@ def _gap_plot(inputs, xname, xlabel, title, scale=1.0):
     return fig
 
 
-@figure("gap_ybar", "Fig. 12: S_stop vs mean surface height y-bar")
+@summary_figure("gap_ybar", "Fig. 12: S_stop vs mean surface height y-bar")
 def fig_gap_ybar(inputs):
     return _gap_plot(inputs, "y_mean", r"average surface height $\bar y$ (mm)",
                      r"Fig. 12 — $S_{stop}$ vs $\bar y$ ($v_x^0$ = 1.0 m/s, $\beta_n$ = 0.9)",
                      scale=1e3)
 
 
-@figure("gap_var", "Fig. 13: S_stop vs surface-height variance Var(y)")
+@summary_figure("gap_var", "Fig. 13: S_stop vs surface-height variance Var(y)")
 def fig_gap_var(inputs):
     return _gap_plot(inputs, "y_var", r"surface-height variance Var(y) (mm$^2$)",
                      r"Fig. 13 — $S_{stop}$ vs Var(y) ($v_x^0$ = 1.0 m/s, $\beta_n$ = 0.9)",
                      scale=1e6)
 
 
-@figure("gap_angle", "Fig. 14: S_stop vs collision angle gamma^c (eq. 44, SPEC §4)")
+@summary_figure("gap_angle", "Fig. 14: S_stop vs collision angle gamma^c (eq. 44, SPEC §4)")
 def fig_gap_angle(inputs):
     fig = _gap_plot(inputs, "gamma_c_uniform",
                     r"collision angle $\gamma^c = \pi - \arccos(\bar r(1+0.5\eta)/(r+\bar r))$ (°)",
@@ -59,7 +59,7 @@ def fig_gap_angle(inputs):
     return fig
 
 
-@figure("conventions", "S_stop vs beta for reduced/body x full/no_tension DEM beside the rigid "
+@summary_figure("conventions", "S_stop vs beta for reduced/body x full/no_tension DEM beside the rigid "
         "model, at each v0 (SPEC §2)")
 def fig_conventions(inputs):
     _, sums = split(inputs)
