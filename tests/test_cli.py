@@ -205,6 +205,14 @@ def test_figure_checks_its_input_kind(tmp_path, capsys):
     assert "validation       [runs]" in listed and "gap_ybar         [summary]" in listed
 
 
+def test_summarize_same_file_twice_is_an_error(tmp_path, capsys):
+    a = tmp_path / "a.nc"
+    assert main(["run", "-q", "-o", str(a), "--set", "solver.t_max=0.3"]) == 0
+    out = tmp_path / "s.nc"
+    assert main(["summarize", "-q", str(a), str(tmp_path / "." / "a.nc"), "-o", str(out)]) == 2
+    assert "is given twice" in capsys.readouterr().err and not out.exists()
+
+
 def test_compare_unknown_input_name(tmp_path, capsys):
     a = tmp_path / "a.nc"
     assert main(["run", "-q", "-o", str(a), "--set", "solver.t_max=0.3"]) == 0

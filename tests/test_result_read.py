@@ -64,10 +64,12 @@ def files(tmp_path_factory):
     # a batch file (write_fields of summary_fields: strings, int8 flags, int32, NaN padding)
     recs = [run_record(RunFields(fields), f"case{i}", 15) for i in range(2)]
     out["batch"] = write_fields(summary_fields(recs), d / "batch.nc")
+    batch2 = write_fields(summary_fields(recs), d / "batch2.nc")     # (summarize refuses a
+                                                                    # file given twice)
     # a summary of runs and of a batch (write_netcdf: the batch coordinate, concatenation)
     out["summary_runs"] = write_netcdf(summarize([out["dem"], out["event"]],
                                                  show_progress=False), d / "sum_runs.nc")
-    out["summary_batches"] = write_netcdf(summarize([out["batch"], out["batch"]],
+    out["summary_batches"] = write_netcdf(summarize([out["batch"], batch2],
                                                     show_progress=False), d / "sum_b.nc")
     return out
 

@@ -7,6 +7,7 @@ along it, and its per-collision lists and its surface are NaN-padded 2-D variabl
 """
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from typing import TYPE_CHECKING
@@ -118,6 +119,12 @@ def summarize(paths, collision_index: int = 15, show_progress=True) -> xr.Datase
     batch`` / ``summarize`` outputs), concatenated along ``run`` in the given order."""
     from ..result import open_shared
 
+    seen = {}
+    for p in paths:       # the same file twice would count its runs twice
+        key = os.path.realpath(p)
+        if key in seen:
+            raise ValueError(f"summarize: {p} is given twice (also as {seen[key]})")
+        seen[key] = p
     parts, records = [], []
 
     def flush():
